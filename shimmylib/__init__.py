@@ -1,0 +1,9 @@
+"""shimmylib: tyre models and shimmy analysis, after S. Ran (2016).
+
+The public face of the package. Models, solvers and plotting live in their own
+modules; this file only re-exports the entry points a user needs.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
