@@ -6,4 +6,22 @@ modules; this file only re-exports the entry points a user needs.
 
 from __future__ import annotations
 
+from . import units
+from .parameters import (
+    ParameterError,
+    ParameterSet,
+    UnknownParameterError,
+    load_model_table,
+    load_parameters,
+)
+
 __version__ = "0.1.0"
+
+__all__ = [
+    "ParameterError",
+    "ParameterSet",
+    "UnknownParameterError",
+    "load_model_table",
+    "load_parameters",
+    "units",
+]
