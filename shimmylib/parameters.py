@@ -17,7 +17,8 @@ import csv
 import difflib
 import math
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, replace as _dc_replace
+from dataclasses import dataclass
+from dataclasses import replace as _dc_replace
 from pathlib import Path
 from types import MappingProxyType
 
@@ -367,6 +368,4 @@ def load_model_table():
     """Table 4.1, the naming convention of the tyre models, as a DataFrame."""
     import pandas as pd
 
-    return pd.read_csv(data_dir() / "parameters" / "table_4_1.csv", comment="#").set_index(
-        "model"
-    )
+    return pd.read_csv(data_dir() / "parameters" / "table_4_1.csv", comment="#").set_index("model")
