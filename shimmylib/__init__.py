@@ -14,6 +14,13 @@ from .parameters import (
     load_model_table,
     load_parameters,
 )
+from .tyres.magic_formula import (
+    cornering_stiffness,
+    magic_formula,
+    pneumatic_trail,
+    turn_slip_factors,
+)
+from .tyres.tir import TirError, read_tir
 
 __version__ = "0.1.0"
 
@@ -23,5 +30,11 @@ __all__ = [
     "UnknownParameterError",
     "load_model_table",
     "load_parameters",
+    "TirError",
+    "cornering_stiffness",
+    "magic_formula",
+    "pneumatic_trail",
+    "read_tir",
+    "turn_slip_factors",
     "units",
 ]
