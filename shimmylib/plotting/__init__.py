@@ -1,0 +1,1 @@
+"""Plotting helpers (matplotlib). Nothing else in shimmylib imports this package."""
