@@ -1,0 +1,52 @@
+# Jupyter Book 1 configuration. Build with `nox -s book` (see README.md).
+title: "shimmylib: tyre models for shimmy analysis"
+author: "the shimmylib developers, after S. Ran (2016)"
+copyright: "2026"
+only_build_toc_files: true
+exclude_patterns: [_build, node_modules, _vendor, "**.ipynb_checkpoints"]
+
+execute:
+  # Notebooks are executed beforehand, once, by `nox -s notebooks`
+  # (booktools.execute, which also stores widget state). The build itself
+  # never executes; a stale or unexecuted copy is refused by the nox session.
+  execute_notebooks: "off"
+  timeout: 600
+  allow_errors: false
+
+parse:
+  myst_enable_extensions: [dollarmath, amsmath, colon_fence, deflist, substitution]
+
+html:
+  use_repository_button: false
+  use_issues_button: false
+  use_edit_page_button: false
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: "jupyterlab"
+  binderhub_url: ""
+  colab_url: ""
+  thebe: false
+
+latex:
+  latex_documents:
+    targetname: shimmylib.tex
+
+sphinx:
+  local_extensions:
+    offline_assets: _ext/
+  config:
+    # Everything the page needs in a browser is served from _static (no CDN):
+    # the staged _vendor folder holds MathJax, require.js and the widget manager
+    # taken from npm (book/package.json).
+    html_static_path: ["_vendor"]
+    mathjax_path: "mathjax/tex-mml-chtml.js"
+    nb_ipywidgets_js:
+      "require.js": {}
+      "html-manager/embed-amd.js":
+        # widgets outside the bundled controls would be looked up here (locally)
+        data-jupyter-widgets-cdn: "_static/html-manager/"
+    nb_execution_raise_on_error: true
+    nb_merge_streams: true
+    numfig: true
+    suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -1,0 +1,1 @@
+"""Project tooling for the book: stage, execute, check. Not part of shimmylib."""

@@ -1,0 +1,118 @@
+"""Sessions for the shimmylib suite. See README.md for the two commands.
+
+Every session installs what it needs into a fresh virtual environment, with
+the exact versions of environment/requirements.txt as constraints.
+
+Within one run of the whole suite each notebook executes once: ``notebooks``
+executes the staged copies in place (and stamps them with a hash of the
+sources), and ``book`` builds the HTML from those copies when the stamp still
+matches, executing them itself otherwise.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import nox
+
+ROOT = Path(__file__).parent
+PINS = ("-c", "environment/requirements.txt")
+HTML = ROOT / "build" / "book" / "_build" / "html"
+
+nox.options.default_venv_backend = "uv|virtualenv"
+nox.options.sessions = ["lint", "tests", "notebooks", "book"]
+nox.options.error_on_missing_interpreters = True
+
+
+@nox.session(python="3.11")
+def lint(session: nox.Session) -> None:
+    """ruff check and ruff format --check over the project (notebooks included)."""
+    session.install(*PINS, "ruff")
+    session.run("ruff", "check", ".")
+    session.run("ruff", "format", "--check", ".")
+
+
+@nox.session(python="3.11")
+def tests(session: nox.Session) -> None:
+    """The library's test suite (pytest, on both cores)."""
+    session.install(*PINS, ".[test,notebooks]")
+    # the installed wheel (not the checkout) carries its data files
+    with session.chdir(session.create_tmp()):
+        session.run(
+            "python",
+            "-c",
+            "import shimmylib; p = shimmylib.load_parameters(); "
+            "assert '_data' in str(shimmylib.parameters.data_dir()), shimmylib.parameters.data_dir(); "
+            "print('installed shimmylib', shimmylib.__version__, 'with', len(p), 'parameters')",
+        )
+    session.run("pytest", "-n", "2", *(session.posargs or ["tests"]))
+
+
+def _execute_notebooks(session: nox.Session) -> None:
+    session.run("python", "-m", "booktools.stage", "stage")
+    session.run(
+        "pytest",
+        "-n",
+        "2",
+        "-p",
+        "no:cacheprovider",
+        "book_tests/test_notebooks.py",
+        "--durations=0",
+    )
+    session.run("python", "-m", "booktools.stage", "stamp")
+
+
+@nox.session(python="3.11")
+def notebooks(session: nox.Session) -> None:
+    """Execute every notebook of the book as a test; any cell error fails."""
+    session.install(*PINS, ".[test,book]")
+    _execute_notebooks(session)
+
+
+@nox.session(python="3.11")
+def book(session: nox.Session) -> None:
+    """Build the HTML book (every notebook executed) and check it is offline."""
+    session.install(*PINS, ".[test,book]")
+    if shutil.which("npm") is None:
+        session.error("npm is needed to fetch MathJax, require.js and the widget manager")
+    session.run(
+        "npm", "ci", "--no-audit", "--no-fund", "--ignore-scripts", external=True, cwd="book"
+    )
+    if not _is_fresh():
+        session.log("executing the notebooks (no up-to-date executed copies)")
+        _execute_notebooks(session)
+    else:
+        session.log("reusing the notebooks executed by the `notebooks` session")
+    session.run("python", "-m", "booktools.stage", "vendor")
+    shutil.rmtree(ROOT / "build" / "book", ignore_errors=True)
+    session.run(
+        "jupyter-book",
+        "build",
+        "build/book-src",
+        "--path-output",
+        "build/book",
+        "--builder",
+        "html",
+        "-W",
+        "--keep-going",
+    )
+    session.run(
+        "pytest",
+        "-p",
+        "no:cacheprovider",
+        "book_tests/test_html_offline.py",
+        "--html-dir",
+        str(HTML),
+    )
+    session.log(f"the book is at {HTML / 'index.html'}")
+
+
+def _is_fresh() -> bool:
+    """Staged notebooks executed from the current sources? (booktools.stage is stdlib only.)"""
+    import sys
+
+    sys.path.insert(0, str(ROOT))
+    from booktools.stage import is_fresh
+
+    return is_fresh()

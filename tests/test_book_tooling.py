@@ -1,0 +1,95 @@
+"""The book's tooling: notebooks stored stripped, failures fail, HTML stays offline."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from booktools.execute import NotebookFailed, execute_notebook, is_stripped, strip_notebook
+from booktools.offline import external_loads
+
+ROOT = Path(__file__).resolve().parent.parent
+BOOK_NOTEBOOKS = sorted(p for p in (ROOT / "book").rglob("*.ipynb") if "_build" not in p.parts)
+
+
+def _notebook(path, *sources):
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_markdown_cell("# A test")] + [
+        nbformat.v4.new_code_cell(s) for s in sources
+    ]
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, path)
+    return path
+
+
+def test_book_has_notebooks():
+    assert BOOK_NOTEBOOKS, "no notebooks found under book/"
+
+
+@pytest.mark.parametrize("path", BOOK_NOTEBOOKS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_notebooks_are_stored_stripped(path):
+    problems = is_stripped(path)
+    assert not problems, f"{path}: {problems}; run python -m booktools.execute strip {path}"
+
+
+def test_strip_removes_outputs(tmp_path):
+    nb_path = _notebook(tmp_path / "a.ipynb", "1 + 1")
+    execute_notebook(nb_path, out=nb_path)
+    assert is_stripped(nb_path)
+    assert strip_notebook(nb_path)
+    assert not is_stripped(nb_path)
+    assert not strip_notebook(nb_path)
+
+
+def test_failing_cell_raises(tmp_path):
+    nb_path = _notebook(tmp_path / "bad.ipynb", "x = 1", "raise RuntimeError('deliberate')")
+    with pytest.raises(NotebookFailed, match="deliberate"):
+        execute_notebook(nb_path)
+
+
+def test_failing_notebook_fails_the_suite(tmp_path):
+    """The notebook test run exits non-zero when one notebook's cell raises."""
+    _notebook(tmp_path / "good.ipynb", "print('fine')")
+    _notebook(tmp_path / "bad.ipynb", "1 / 0")
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "-p",
+            "no:cacheprovider",
+            str(ROOT / "book_tests" / "test_notebooks.py"),
+            "--book-dir",
+            str(tmp_path),
+            "-q",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 1, run.stdout + run.stderr
+    assert "1 failed, 1 passed" in run.stdout
+    assert "ZeroDivisionError" in run.stdout
+
+
+@pytest.mark.parametrize(
+    "html, n",
+    [
+        ('<script src="https://cdn.example.org/x.js"></script>', 1),
+        ('<script src="//cdn.example.org/x.js"></script>', 1),
+        ('<link rel="stylesheet" href="https://fonts.example.org/a.css">', 1),
+        ("<style>@font-face { src: url(https://f.example.org/a.woff2) }</style>", 1),
+        ('<script>const U = "https://unpkg.com/thebe/lib/index.js";</script>', 1),
+        ('<script src="_static/require.js"></script>', 0),
+        ('<a href="https://example.org">a plain link is not a load</a>', 0),
+        ('<link rel="stylesheet" href="../_static/a.css">', 0),
+    ],
+)
+def test_external_load_detector(html, n):
+    assert len(external_loads(html)) == n
