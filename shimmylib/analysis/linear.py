@@ -1,0 +1,321 @@
+"""Linear stability of the trailing wheel with a string tyre, on parameter grids.
+
+The closed-loop system matrix ``A`` comes from the symbolic layer
+(:func:`shimmylib.symbolic.trailing_wheel.closed_loop`), turned into a
+vectorised numpy function once. Every parameter may be an array; arrays
+broadcast against each other, and the eigenvalues of all grid points are
+computed in one batched call of :func:`numpy.linalg.eigvals` (no Python loop
+per grid point).
+
+Parameter names are those of :func:`shimmylib.load_parameters` (``e``, ``V``,
+``k_psi``, ``k_y``, ``d_psi``, ``d_y``, ``m_w``, ``m_s``, ``I_wz``,
+``I_sz``, ``a``, ``sigma_string``, ``c_c``), SI units. The tyre stiffnesses
+``C_Fa`` and ``t_p`` are always derived from the string parameters
+(eq. 2.15), and ``m = m_w + m_s``, ``I_z = I_wz + I_sz`` (Sec. 2.4).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+import numpy.typing as npt
+import sympy as sp
+
+from ..symbolic.stability import analytic_boundaries, hurwitz_conditions
+from ..symbolic.trailing_wheel import closed_loop
+from ..symbolic.tyre import SYMBOLS, TYRE_MODELS
+
+__all__ = [
+    "StabilityMap",
+    "analytic_boundary_values",
+    "eigenvalues",
+    "hurwitz_stable",
+    "mode_properties",
+    "stability_map",
+    "symbol_values",
+    "system_matrix",
+]
+
+_BASE_NAMES = (
+    "e",
+    "V",
+    "k_psi",
+    "k_y",
+    "d_psi",
+    "d_y",
+    "m_w",
+    "m_s",
+    "I_wz",
+    "I_sz",
+    "a",
+    "sigma_string",
+    "c_c",
+)
+_POSITIVE = ("V", "a", "sigma_string", "c_c", "m_w", "m_s", "I_wz", "I_sz", "k_psi", "k_y")
+
+
+def symbol_values(
+    params: Mapping[str, float] | None = None, **overrides: npt.ArrayLike
+) -> dict[str, np.ndarray]:
+    """Values of the symbols of the symbolic layer, possibly arrays.
+
+    Parameters
+    ----------
+    params : mapping, optional
+        Base parameter set (SI); default :func:`shimmylib.load_parameters`.
+    **overrides : array_like
+        Changed values of parameters (see the module docstring), scalars or
+        arrays that broadcast against each other.
+
+    Returns
+    -------
+    dict
+        ``m, I_z, e, V, k_psi, k_y, d_psi, d_y, a, sigma, C_Fa, t_p``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown parameter name, or a non-positive velocity, mass,
+        inertia, stiffness or string parameter.
+    """
+    if params is None:
+        from ..parameters import load_parameters
+
+        params = load_parameters()
+    v: dict[str, np.ndarray] = {}
+    for name in _BASE_NAMES:
+        v[name] = np.asarray(params[name], dtype=float)
+    for name, value in overrides.items():
+        if name not in _BASE_NAMES:
+            raise ValueError(
+                f"unknown parameter {name!r} for the linear trailing-wheel model; "
+                f"valid names are {', '.join(_BASE_NAMES)}"
+            )
+        v[name] = np.asarray(value, dtype=float)
+    for name in _POSITIVE:
+        if not np.all(v[name] > 0):
+            raise ValueError(f"{name} must be positive (got min {np.min(v[name]):g})")
+    for name in ("d_psi", "d_y"):
+        if not np.all(v[name] >= 0):
+            raise ValueError(f"damping {name} cannot be negative")
+    a, sig, cc = v["a"], v["sigma_string"], v["c_c"]
+    C_Fa = 2.0 * cc * (sig + a) ** 2
+    C_Ma = -2.0 * cc * a * (sig * (sig + a) + a * a / 3.0)
+    return {
+        "m": v["m_w"] + v["m_s"],
+        "I_z": v["I_wz"] + v["I_sz"],
+        "e": v["e"],
+        "V": v["V"],
+        "k_psi": v["k_psi"],
+        "k_y": v["k_y"],
+        "d_psi": v["d_psi"],
+        "d_y": v["d_y"],
+        "a": a,
+        "sigma": sig,
+        "C_Fa": C_Fa,
+        "t_p": -C_Ma / C_Fa,
+    }
+
+
+_SYMBOL_ORDER = tuple(sorted(SYMBOLS))
+
+
+def _check_tyre(tyre: str) -> None:
+    if tyre not in TYRE_MODELS:
+        raise ValueError(
+            f"unknown tyre model {tyre!r} for the eigenvalue analysis; valid models are "
+            f"{', '.join(map(repr, TYRE_MODELS))} (the others have a pure delay)"
+        )
+
+
+@cache
+def _lambdified(exprs: tuple[sp.Expr, ...]):
+    return sp.lambdify([SYMBOLS[n] for n in _SYMBOL_ORDER], list(exprs), "numpy")
+
+
+def _evaluate(exprs: tuple[sp.Expr, ...], vals: Mapping[str, np.ndarray]) -> list[np.ndarray]:
+    f = _lambdified(exprs)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = f(*[vals[n] for n in _SYMBOL_ORDER])
+    return np.broadcast_arrays(*[np.asarray(o, dtype=float) for o in out])
+
+
+def system_matrix(
+    tyre: str = "straight_tangent",
+    lateral: bool = False,
+    params: Mapping[str, float] | None = None,
+    **grid: npt.ArrayLike,
+) -> np.ndarray:
+    """Closed-loop system matrices on a parameter grid.
+
+    Parameters
+    ----------
+    tyre : str
+        ``"straight_tangent"`` or ``"kluiters"``.
+    lateral : bool
+        Yaw only (``False``) or yaw and lateral flexibility (``True``).
+    params : mapping, optional
+        Base parameters (SI); default the thesis baseline.
+    **grid : array_like
+        Parameter values that vary, broadcasting against each other.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``grid_shape + (n, n)``; state order as
+        ``closed_loop(tyre, lateral).states``.
+    """
+    _check_tyre(tyre)
+    A = closed_loop(tyre, lateral).A
+    vals = symbol_values(params, **grid)
+    entries = _evaluate(tuple(A), vals)
+    n = A.shape[0]
+    return np.stack(entries, axis=-1).reshape(entries[0].shape + (n, n))
+
+
+def eigenvalues(
+    tyre: str = "straight_tangent",
+    lateral: bool = False,
+    params: Mapping[str, float] | None = None,
+    **grid: npt.ArrayLike,
+) -> np.ndarray:
+    """Eigenvalues (1/s) per grid point, sorted by decreasing real part.
+
+    Same arguments as :func:`system_matrix`; returns shape ``grid_shape + (n,)``.
+    """
+    lam = np.linalg.eigvals(system_matrix(tyre, lateral, params, **grid))
+    order = np.argsort(-lam.real, axis=-1, kind="stable")
+    return np.take_along_axis(lam, order, axis=-1)
+
+
+def mode_properties(lam: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Damped frequency (Hz) and damping ratio of eigenvalues.
+
+    ``f = |Im lambda| / (2 pi)``, ``zeta = -Re lambda / |lambda|`` (negative
+    for a growing mode).
+    """
+    lam = np.asarray(lam, dtype=complex)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        zeta = np.where(np.abs(lam) > 0, -lam.real / np.abs(lam), np.nan)
+    return np.abs(lam.imag) / (2.0 * np.pi), zeta
+
+
+@dataclass(frozen=True)
+class StabilityMap:
+    """Stability of the trailing wheel over a two-parameter grid.
+
+    Attributes
+    ----------
+    tyre : str
+    lateral : bool
+    x_name, y_name : str
+        Parameter names along the axes.
+    x, y : ndarray
+        Axis values (1-D, SI).
+    eigenvalues : ndarray
+        Shape ``(len(y), len(x), n)``, sorted by decreasing real part.
+    max_real : ndarray
+        Largest real part per point (1/s).
+    stable : ndarray of bool
+        ``max_real < 0``.
+    kind : ndarray of str
+        ``"stable"``, ``"oscillatory"`` (the leading eigenvalue is complex: shimmy)
+        or ``"divergent"`` (real leading eigenvalue).
+    frequency, damping_ratio : ndarray
+        Damped frequency (Hz) and damping ratio of the least stable mode.
+    """
+
+    tyre: str
+    lateral: bool
+    x_name: str
+    y_name: str
+    x: np.ndarray
+    y: np.ndarray
+    eigenvalues: np.ndarray
+    max_real: np.ndarray
+    stable: np.ndarray
+    kind: np.ndarray
+    frequency: np.ndarray
+    damping_ratio: np.ndarray
+
+    def fraction_stable(self) -> float:
+        """Share of grid points that are stable."""
+        return float(np.mean(self.stable))
+
+
+def stability_map(
+    tyre: str,
+    lateral: bool,
+    x: tuple[str, npt.ArrayLike],
+    y: tuple[str, npt.ArrayLike],
+    params: Mapping[str, float] | None = None,
+    **fixed: npt.ArrayLike,
+) -> StabilityMap:
+    """Eigenvalue stability map over a grid of two parameters.
+
+    Parameters
+    ----------
+    tyre, lateral
+        As :func:`system_matrix`.
+    x, y : (name, values)
+        Parameters along the horizontal and vertical axis, e.g.
+        ``("e", np.linspace(-0.6, 0.6, 301))``, ``("V", from_kmh(...))``.
+    params : mapping, optional
+        Base parameters.
+    **fixed
+        Further scalar parameter changes, e.g. ``k_psi=20e3``.
+
+    Returns
+    -------
+    StabilityMap
+    """
+    xn, xv = x[0], np.asarray(x[1], dtype=float)
+    yn, yv = y[0], np.asarray(y[1], dtype=float)
+    if xv.ndim != 1 or yv.ndim != 1:
+        raise ValueError("the axis values of a stability map must be 1-D arrays")
+    X, Y = np.meshgrid(xv, yv, indexing="xy")
+    lam = eigenvalues(tyre, lateral, params, **{xn: X, yn: Y}, **fixed)
+    lead = lam[..., 0]
+    freq, zeta = mode_properties(lead)
+    stable = lead.real < 0
+    scale = np.maximum(np.abs(lam).max(axis=-1), 1.0)
+    oscill = np.abs(lead.imag) > 1e-9 * scale
+    kind = np.where(stable, "stable", np.where(oscill, "oscillatory", "divergent"))
+    return StabilityMap(tyre, lateral, xn, yn, xv, yv, lam, lead.real, stable, kind, freq, zeta)
+
+
+def hurwitz_stable(
+    lateral: bool = False,
+    params: Mapping[str, float] | None = None,
+    tyre: str = "straight_tangent",
+    **grid: npt.ArrayLike,
+) -> np.ndarray:
+    """Stability from the symbolically derived Lienard-Chipart conditions.
+
+    Damping ``d_psi``, ``d_y`` is set to zero (the case of eqs. 2.29 and
+    2.31). Returns a boolean array over the grid: all conditions positive.
+    """
+    _check_tyre(tyre)
+    cond = hurwitz_conditions(tyre, lateral, True)
+    vals = symbol_values(params, **grid)
+    out = _evaluate(tuple(cond.values()), vals)
+    return np.logical_and.reduce([c > 0 for c in out])
+
+
+def analytic_boundary_values(
+    lateral: bool = False, params: Mapping[str, float] | None = None, **grid: npt.ArrayLike
+) -> dict[str, np.ndarray]:
+    """Numbers for the analytic boundaries of :func:`analytic_boundaries`.
+
+    Yaw only: ``divergence``, ``hopf_lower``, ``hopf_upper`` (values of ``e``,
+    m). Yaw and lateral: ``L``, ``P1``, ``P2`` (values of ``k_psi``,
+    N m/rad, as functions of the grid's ``e``) and ``inertia`` (kg m^2,
+    must be positive).
+    """
+    b = analytic_boundaries(lateral).boundaries
+    vals = symbol_values(params, **grid)
+    out = _evaluate(tuple(b.values()), vals)
+    return dict(zip(b, out, strict=True))
