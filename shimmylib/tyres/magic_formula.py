@@ -30,6 +30,7 @@ __all__ = [
     "MF_PARAMETER_NAMES",
     "cornering_stiffness",
     "magic_formula",
+    "magic_formula_terms",
     "mf_expressions",
     "pneumatic_trail",
     "turn_slip_factors",
@@ -194,6 +195,9 @@ def _core(lib, alpha_F, phi_F, alpha_t, phi_M, Fz, P, zeta7, trail_cos_alpha, tr
         "zeta6": zeta6,
         "zeta7": zeta7_v,
         "zeta8": zeta8,
+        "D_r": D_r,
+        "D_rphi": D_rphi,
+        "Mzphi90": Mzphi90,
     }
 
 
@@ -294,6 +298,28 @@ def magic_formula(
     if Fy.ndim == 0:
         return float(Fy), float(Mz)
     return Fy, Mz
+
+
+def magic_formula_terms(
+    alpha,
+    F_z,
+    phi=0.0,
+    params: Mapping[str, float] | None = None,
+    *,
+    alpha_t=None,
+    phi_M=None,
+    zeta7: str = "atan",
+    trail_cos_alpha: bool = False,
+    trail_force: str = "Fy0",
+) -> dict[str, np.ndarray]:
+    """Every intermediate of :func:`magic_formula`, for inspection.
+
+    Same arguments as :func:`magic_formula`. Keys: ``Fy``, ``Mz``, ``Fy0``
+    (force at zero turn slip), ``Mz0`` (= -t0 Fy0), ``Mzr`` (residual moment),
+    ``t0`` (pneumatic trail), ``K_ya``, ``D_t0``, ``D_r``, ``D_rphi``,
+    ``Mzphi90``, and the factors ``zeta2`` ... ``zeta8``.
+    """
+    return _evaluate(alpha, F_z, phi, params, alpha_t, phi_M, zeta7, trail_cos_alpha, trail_force)
 
 
 def turn_slip_factors(

@@ -1,0 +1,7 @@
+format: jb-book
+root: intro
+parts:
+  - caption: Appendices
+    chapters:
+      - file: appendices/magic-formula
+      - file: appendices/parameters
