@@ -76,9 +76,8 @@ def book(session: nox.Session) -> None:
     session.install(*PINS, ".[test,book]")
     if shutil.which("npm") is None:
         session.error("npm is needed to fetch MathJax, require.js and the widget manager")
-    session.run(
-        "npm", "ci", "--no-audit", "--no-fund", "--ignore-scripts", external=True, cwd="book"
-    )
+    with session.chdir(ROOT / "book"):
+        session.run("npm", "ci", "--no-audit", "--no-fund", "--ignore-scripts", external=True)
     if not _is_fresh():
         session.log("executing the notebooks (no up-to-date executed copies)")
         _execute_notebooks(session)
