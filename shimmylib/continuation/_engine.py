@@ -1,0 +1,366 @@
+"""Pseudo-arclength continuation shared by every curve type.
+
+A problem supplies G(y) = 0 with one unknown more than equations, a weighted
+inner product, test functions and the constraints it knows about; this module does
+prediction, Newton correction on the bordered system, step control, landing on
+bounds and user values, and locating zeros of test functions along the step.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .ode import ContinuationError
+
+__all__ = ["Event", "Options", "Rec", "Problem", "run", "correct", "tangent", "Factor"]
+
+
+@dataclass
+class Event:
+    """A test function: detect by sign change (or integer change) of ``detect``,
+    locate as the zero of the continuous test ``locate``."""
+
+    kind: str
+    detect: str
+    locate: str
+    mode: str = "sign"
+
+
+@dataclass
+class Options:
+    ds: float = 0.01
+    ds_min: float = 1e-9
+    ds_max: float = 0.1
+    max_points: int = 500
+    max_newton: int = 10
+    xtol: float = 1e-10
+    loc_tol: float = 1e-11
+    cos_min: float = 0.9
+    grow: float = 1.3
+    detect: bool = True
+
+    @classmethod
+    def from_kwargs(cls, defaults: dict[str, Any], kwargs: dict[str, Any]) -> Options:
+        o = cls(**defaults)
+        for k in list(kwargs):
+            if hasattr(o, k):
+                setattr(o, k, kwargs.pop(k))
+        if o.ds <= 0 or o.ds_min <= 0 or o.ds_max < o.ds_min:
+            raise ContinuationError("need 0 < ds_min <= ds_max and ds > 0")
+        o.ds = min(max(o.ds, o.ds_min), o.ds_max)
+        return o
+
+
+@dataclass
+class Rec:
+    """One computed point: unknowns, unit tangent, problem data, kind."""
+
+    y: np.ndarray
+    t: np.ndarray
+    data: dict[str, Any]
+    kind: str = ""
+    nit: int = 0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+class Factor:
+    """LU factors of the square bordered matrix [[G_y], [row]]."""
+
+    def __init__(self, A: Any, row: np.ndarray | None = None) -> None:
+        if row is not None:
+            A = sp.vstack([A, sp.csr_matrix(row)]) if sp.issparse(A) else np.vstack([A, row])
+        self.sparse = sp.issparse(A)
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            if self.sparse:
+                self.lu = spla.splu(sp.csc_matrix(A))
+            else:
+                self.lu = sla.lu_factor(A, check_finite=False)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        if self.sparse:
+            return self.lu.solve(b)
+        return sla.lu_solve(self.lu, b, check_finite=False)
+
+
+class Problem:
+    """Interface of a continuation problem (see the module docstring)."""
+
+    nvar: int
+    weights: np.ndarray
+    events: list[Event]
+    # (index in y, lower, upper (scaled), parameter name)
+    bounds: list[tuple[int, float, float, str]]
+    # (index in y, scaled value, parameter name)
+    user_points: list[tuple[int, float, str]]
+
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def factor(self, y: np.ndarray, row: np.ndarray) -> Factor:
+        raise NotImplementedError
+
+    def set_reference(self, y: np.ndarray) -> None:
+        """Hook before each correction (phase conditions)."""
+
+    def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
+        raise NotImplementedError
+
+    def refine(self, kind: str, rec: Rec) -> Rec | None:
+        return rec
+
+    def after_accept(self, rec: Rec, count: int) -> Rec:
+        return rec
+
+    def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
+        return None
+
+    def describe(self, y: np.ndarray) -> str:
+        return ""
+
+
+def correct(
+    prob: Problem, y0: np.ndarray, row: np.ndarray, target: float, opts: Options, maxit: int = 0
+) -> tuple[np.ndarray, int, Factor] | None:
+    """Newton on G(y) = 0, row . y = target.  None when it does not converge."""
+    y = np.array(y0, dtype=float)
+    prev = np.inf
+    for it in range(1, (maxit or opts.max_newton) + 1):
+        with np.errstate(all="ignore"):
+            G = prob.residual(y)
+            if not np.all(np.isfinite(G)):
+                return None
+            fac = prob.factor(y, row)
+            dy = fac.solve(-np.append(G, row @ y - target))
+        if not np.all(np.isfinite(dy)):
+            return None
+        y = y + dy
+        step = np.max(np.abs(dy))
+        if step <= opts.xtol * (1.0 + np.max(np.abs(y))):
+            return y, it, fac
+        if it >= 3 and step > 2.0 * prev:
+            return None
+        prev = step
+    return None
+
+
+def tangent(fac: Factor, W: np.ndarray, nvar: int) -> np.ndarray:
+    """Unit tangent from the bordered factorisation (its row is the old tangent)."""
+    e = np.zeros(nvar)
+    e[-1] = 1.0
+    t = fac.solve(e)
+    return t / np.sqrt(t @ (W * t))
+
+
+def _point_at(prob: Problem, a: Rec, s: float, opts: Options) -> Rec | None:
+    """The branch point at arclength s from a along a's tangent."""
+    row = prob.weights * a.t
+    yp = a.y + s * a.t
+    prob.set_reference(yp)
+    sol = correct(prob, yp, row, row @ a.y + s, opts)
+    if sol is None:
+        return None
+    y, nit, fac = sol
+    t = tangent(fac, prob.weights, prob.nvar)
+    return Rec(y, t, prob.point_data(y, t, a.data), nit=nit)
+
+
+def _land(prob: Problem, a: Rec, b: Rec, idx: int, value: float, opts: Options) -> Rec | None:
+    """The branch point between a and b where y[idx] == value exactly."""
+    den = b.y[idx] - a.y[idx]
+    frac = 0.5 if den == 0 else (value - a.y[idx]) / den
+    y0 = a.y + frac * (b.y - a.y)
+    row = np.zeros(prob.nvar)
+    row[idx] = 1.0
+    prob.set_reference(y0)
+    sol = correct(prob, y0, row, value, opts)
+    if sol is None:
+        return None
+    y = sol[0]
+    y[idx] = value
+    fac = prob.factor(y, prob.weights * a.t)
+    t = tangent(fac, prob.weights, prob.nvar)
+    if t @ (prob.weights * a.t) < 0:
+        t = -t
+    return Rec(y, t, prob.point_data(y, t, a.data), nit=sol[1])
+
+
+def _locate(prob: Problem, a: Rec, b: Rec, key: str, opts: Options) -> Rec | None:
+    """Zero of test ``key`` between a and b by the Illinois method in arclength."""
+    fa, fb = a.data["tests"][key], b.data["tests"][key]
+    if not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb > 0:
+        return None
+    if fa == 0:
+        return a
+    if fb == 0:
+        return b
+    row = prob.weights * a.t
+    sa, sb = 0.0, float(row @ (b.y - a.y))
+    span = abs(sb)
+    best = b
+    for _ in range(60):
+        s = sb - fb * (sb - sa) / (fb - fa)
+        if not (min(sa, sb) < s < max(sa, sb)):
+            s = 0.5 * (sa + sb)
+        rec = _point_at(prob, a, s, opts)
+        if rec is None:
+            return None
+        fs = rec.data["tests"][key]
+        best = rec
+        if fs == 0 or not np.isfinite(fs):
+            break
+        if fs * fb < 0:
+            sa, fa = sb, fb
+        else:
+            fa *= 0.5
+        sb, fb = s, fs
+        if abs(sb - sa) <= opts.loc_tol * (1.0 + span):
+            break
+    return best
+
+
+def _events(prob: Problem, a: Rec, b: Rec, opts: Options) -> list[tuple[float, Rec]]:
+    found: list[tuple[float, Rec]] = []
+    row = prob.weights * a.t
+    if opts.detect:
+        for ev in prob.events:
+            da, db = a.data["tests"].get(ev.detect), b.data["tests"].get(ev.detect)
+            if da is None or db is None:
+                continue
+            if ev.mode == "sign":
+                hit = np.isfinite(da) and np.isfinite(db) and da * db < 0
+            else:
+                hit = da != db
+            if not hit:
+                continue
+            rec = _locate(prob, a, b, ev.locate, opts)
+            if rec is None:
+                continue
+            if a.kind and abs(row @ (rec.y - a.y)) < 1e-6 * abs(row @ (b.y - a.y)) + 1e-9:
+                continue  # the start point itself (e.g. a BP we switched at)
+            rec = prob.refine(ev.kind, rec)
+            if rec is None:
+                continue
+            rec.kind = ev.kind
+            found.append((float(row @ (rec.y - a.y)), rec))
+    for idx, value, _name in prob.user_points:
+        if (a.y[idx] - value) * (b.y[idx] - value) < 0 or (b.y[idx] == value):
+            rec = _land(prob, a, b, idx, value, opts)
+            if rec is not None:
+                rec.kind = "UZ"
+                found.append((float(row @ (rec.y - a.y)), rec))
+    found.sort(key=lambda z: z[0])
+    return found
+
+
+def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
+    """Continue from ``start`` along ``start.t``; return the points and the stop reason."""
+    for idx, value, _name in prob.user_points:
+        if abs(start.y[idx] - value) <= 1e-13 * (1 + abs(value)) and not start.kind:
+            start.kind = "UZ"
+    recs = [start]
+    a = start
+    ds = opts.ds
+    W0 = prob.weights
+    while True:
+        if len(recs) >= opts.max_points:
+            return recs, f"reached max_points = {opts.max_points}"
+        row = prob.weights * a.t
+        yp = a.y + ds * a.t
+        prob.set_reference(yp)
+        sol = correct(prob, yp, row, row @ a.y + ds, opts)
+        b = None
+        if sol is not None:
+            y, nit, fac = sol
+            t = tangent(fac, prob.weights, prob.nvar)
+            if t @ row >= opts.cos_min or ds <= 2 * opts.ds_min:
+                b = Rec(y, t, prob.point_data(y, t, a.data), nit=nit)
+        if b is None:
+            ds *= 0.5
+            if ds < opts.ds_min:
+                why = "Newton did not converge" if sol is None else "the tangent turned too fast"
+                return recs, (
+                    f"step size fell below ds_min = {opts.ds_min:g} ({why}) at {prob.describe(a.y)}"
+                )
+            continue
+        # Bounds: land exactly on the first bound crossed, then stop.
+        hit = None
+        for idx, lo, hi, name in prob.bounds:
+            for val, out in ((lo, b.y[idx] < lo), (hi, b.y[idx] > hi)):
+                if out:
+                    frac = (val - a.y[idx]) / (b.y[idx] - a.y[idx])
+                    if hit is None or frac < hit[0]:
+                        hit = (frac, idx, val, name)
+        stop = None
+        if hit is not None:
+            land = _land(prob, a, b, hit[1], hit[2], opts)
+            if land is None:
+                return recs, f"could not land on the {hit[3]} bound"
+            b = land
+            stop = f"reached the bound {hit[3]} = {prob.param_value(hit[1], hit[2]):.10g}"
+        why = prob.stop(a, b, recs)
+        if why is not None:
+            return recs, why
+        for _s, rec in _events(prob, a, b, opts):
+            if np.max(np.abs(rec.y - b.y)) == 0 and rec.kind == "UZ":
+                b.kind = b.kind or "UZ"
+                continue
+            recs.append(rec)
+        recs.append(b)
+        if stop is not None:
+            return recs, stop
+        # Closed curve: the last chord passes next to the start point.
+        if len(recs) > 5:
+            d = b.y - a.y
+            w = prob.weights
+            if w.shape == W0.shape and start.y.shape == a.y.shape:
+                lam = np.clip(((start.y - a.y) @ (w * d)) / max(d @ (w * d), 1e-300), 0, 1)
+                e = a.y + lam * d - start.y
+                travelled = sum(abs(r.extra.get("ds", 0.0)) for r in recs)
+                if np.sqrt(e @ (w * e)) < 0.1 * abs(ds) and travelled > 4 * abs(ds):
+                    return recs, "closed on itself (a closed curve)"
+        b.extra["ds"] = ds
+        b = prob.after_accept(b, len(recs))
+        recs[-1] = b
+        a = b
+        if nit <= 3:
+            ds = min(ds * opts.grow, opts.ds_max)
+        elif nit >= 6:
+            ds = max(ds * 0.7, opts.ds_min)
+
+
+def both_ways(make, start_fn, opts: Options, direction: str) -> tuple[list[Rec], str, Problem]:
+    """Run forward (+), backward (-) or both; 'both' returns one ordered list."""
+    parts = []
+    reasons = []
+    dirs = {"both": (-1, 1), "+": (1,), "-": (-1,)}[direction]
+    for sgn in dirs:
+        prob = make()
+        start = start_fn(prob)
+        start = Rec(
+            start.y,
+            sgn * start.t,
+            prob.point_data(start.y, sgn * start.t, None),
+            kind=start.kind,
+            extra=dict(start.extra),
+        )
+        recs, why = run(prob, start, opts)
+        parts.append((sgn, recs, prob))
+        reasons.append(why if len(dirs) == 1 else f"{'forward' if sgn > 0 else 'backward'}: {why}")
+        if why.startswith("closed on itself"):
+            break
+    if len(parts) == 1:
+        return parts[0][1], reasons[0], parts[0][2]
+    (s0, r0, p0) = parts[0]
+    if len(parts) == 2:
+        (s1, r1, p1) = parts[1]
+        merged = list(reversed(r0)) + r1[1:]
+        return merged, "; ".join(reasons), p1
+    return r0, reasons[0], p0

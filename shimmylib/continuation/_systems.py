@@ -1,0 +1,317 @@
+"""Parameter scaling, derivative helpers, Hopf/fold defining systems, l1."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from .ode import ODE, ContinuationError
+
+_H_DIR = 1e-6  # central differences of jac for the Newton matrices
+
+
+class Params:
+    """Continuation parameters in scaled form p = p0 + scale * s.
+
+    The scale is the width of the bounds (or |p0|), so that a parameter in metres
+    and one in newtons move by comparable amounts per unit arclength.
+    """
+
+    def __init__(
+        self,
+        sys: ODE,
+        base: Mapping[str, float],
+        names: Sequence[str],
+        bounds: Mapping[str, tuple[float, float]],
+    ) -> None:
+        self.sys = sys
+        self.base = {k: float(v) for k, v in base.items()}
+        self.names = list(names)
+        self.p0 = np.array([self.base[k] for k in self.names])
+        self.lo = np.array([bounds[k][0] for k in self.names], dtype=float)
+        self.hi = np.array([bounds[k][1] for k in self.names], dtype=float)
+        sc = []
+        for k in range(len(self.names)):
+            lo, hi = self.lo[k], self.hi[k]
+            width = hi - lo
+            if np.isfinite(width) and width > 0:
+                sc.append(width)
+            else:
+                sc.append(max(abs(self.p0[k]), 1.0))
+        self.scale = np.array(sc)
+
+        # Scaled values of bounds and user points map back to the exact user values.
+        self._exact: list[dict[float, float]] = [{0.0: float(v)} for v in self.p0]
+
+    def values(self, s: np.ndarray) -> dict[str, float]:
+        p = dict(self.base)
+        for k, name in enumerate(self.names):
+            p[name] = self.value(k, s[k])
+        return p
+
+    def scaled(self, k: int, value: float) -> float:
+        sv = float((value - self.p0[k]) / self.scale[k])
+        if np.isfinite(sv):
+            self._exact[k][sv] = float(value)
+        return sv
+
+    def value(self, k: int, s: float) -> float:
+        s = float(s)
+        hit = self._exact[k].get(s)
+        return hit if hit is not None else float(self.p0[k] + self.scale[k] * s)
+
+
+def check_bounds(
+    sys: ODE, names: Sequence[str], bounds: Mapping[str, tuple[float, float]], base: Mapping
+) -> dict[str, tuple[float, float]]:
+    """Validate names and bounds; the start must lie inside (bounds are inclusive)."""
+    out = {}
+    for name in names:
+        sys.check_param(name)
+        if name not in bounds:
+            raise ContinuationError(f"no bounds given for parameter {name!r}")
+        try:
+            lo, hi = (float(v) for v in bounds[name])
+        except (TypeError, ValueError):
+            raise ContinuationError(f"bounds for {name!r} must be a pair (lo, hi)") from None
+        if not lo < hi:
+            raise ContinuationError(f"bounds for {name!r} must have lo < hi, got ({lo}, {hi})")
+        v = base[name]
+        if not lo <= v <= hi:
+            raise ContinuationError(
+                f"the start value {name} = {v:.10g} lies outside the bounds [{lo:g}, {hi:g}]"
+            )
+        out[name] = (lo, hi)
+    return out
+
+
+def check_user_points(user_points, names: Sequence[str]) -> dict[str, list[float]]:
+    if not user_points:
+        return {}
+    if not isinstance(user_points, Mapping):
+        raise ContinuationError("user_points must be a mapping name -> list of values")
+    out = {}
+    for k, v in user_points.items():
+        if k not in names:
+            raise ContinuationError(
+                f"user_points given for {k!r}, but the branch is continued in {', '.join(names)}"
+            )
+        out[k] = [float(z) for z in np.atleast_1d(v)]
+    return out
+
+
+def check_options(options: dict) -> None:
+    if options:
+        raise ContinuationError(f"unknown option(s): {', '.join(sorted(options))}")
+
+
+def newton_square(res, jacf, z0: np.ndarray, tol: float = 1e-10, maxit: int = 30):
+    """Plain Newton for a square system; None on failure."""
+    z = np.array(z0, dtype=float)
+    for _ in range(maxit):
+        with np.errstate(all="ignore"):
+            r = res(z)
+            try:
+                dz = np.linalg.solve(jacf(z), -r)
+            except np.linalg.LinAlgError:
+                return None
+        if not np.all(np.isfinite(dz)):
+            return None
+        z = z + dz
+        if np.max(np.abs(dz)) <= tol * (1 + np.max(np.abs(z))):
+            return z
+    return None
+
+
+def jac_dirs(sys: ODE, x: np.ndarray, p: Mapping, vs: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """For each v: the matrix M with M[:, k] = d/dx_k (J(x) v) (central differences)."""
+    n = x.size
+    h = _H_DIR * (1.0 + np.max(np.abs(x)))
+    out = [np.empty((n, n)) for _ in vs]
+    if sys.has_batch or not sys.has_jac:
+        X = np.concatenate([x[:, None] + h * np.eye(n), x[:, None] - h * np.eye(n)], axis=1)
+        Js = sys.jac_batch(X, p)
+        for k in range(n):
+            D = (Js[k] - Js[n + k]) / (2 * h)
+            for M, v in zip(out, vs, strict=True):
+                M[:, k] = D @ v
+        return out
+    for k in range(n):
+        xp, xm = x.copy(), x.copy()
+        xp[k] += h
+        xm[k] -= h
+        D = (sys.jac(xp, p) - sys.jac(xm, p)) / (2 * h)
+        for M, v in zip(out, vs, strict=True):
+            M[:, k] = D @ v
+    return out
+
+
+def jac_pdir(sys: ODE, x: np.ndarray, p: Mapping, name: str) -> np.ndarray:
+    """dJ/dp[name] by central differences."""
+    h = 1e-6 * max(1.0, abs(p[name]))
+    qp, qm = dict(p), dict(p)
+    qp[name] += h
+    qm[name] -= h
+    return (sys.jac(x, qp) - sys.jac(x, qm)) / (2 * h)
+
+
+class HopfSystem:
+    """f = 0, J q = i omega q, normalisation conj(c) . q = 1, in real form.
+
+    Unknowns z = [x, qr, qi, omega, s_1..s_k] (scaled parameters last).
+    """
+
+    def __init__(self, pm: Params, c: np.ndarray) -> None:
+        self.pm = pm
+        self.sys = pm.sys
+        self.n = self.sys.n
+        self.c = np.asarray(c, dtype=complex)
+
+    def split(self, z: np.ndarray):
+        n = self.n
+        return z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n], z[3 * n + 1 :]
+
+    def residual(self, z: np.ndarray) -> np.ndarray:
+        x, qr, qi, w, s = self.split(z)
+        p = self.pm.values(s)
+        J = self.sys.jac(x, p)
+        cr, ci = self.c.real, self.c.imag
+        return np.concatenate(
+            [
+                self.sys.f(x, p),
+                J @ qr + w * qi,
+                J @ qi - w * qr,
+                [cr @ qr + ci @ qi - 1.0, cr @ qi - ci @ qr],
+            ]
+        )
+
+    def jacobian(self, z: np.ndarray) -> np.ndarray:
+        n = self.n
+        x, qr, qi, w, s = self.split(z)
+        p = self.pm.values(s)
+        J = self.sys.jac(x, p)
+        Hr, Hi = jac_dirs(self.sys, x, p, [qr, qi])
+        k = len(self.pm.names)
+        M = np.zeros((3 * n + 2, 3 * n + 1 + k))
+        eye = np.eye(n)
+        M[:n, :n] = J
+        M[n : 2 * n, :n] = Hr
+        M[n : 2 * n, n : 2 * n] = J
+        M[n : 2 * n, 2 * n : 3 * n] = w * eye
+        M[n : 2 * n, 3 * n] = qi
+        M[2 * n : 3 * n, :n] = Hi
+        M[2 * n : 3 * n, n : 2 * n] = -w * eye
+        M[2 * n : 3 * n, 2 * n : 3 * n] = J
+        M[2 * n : 3 * n, 3 * n] = -qr
+        cr, ci = self.c.real, self.c.imag
+        M[3 * n, n : 2 * n] = cr
+        M[3 * n, 2 * n : 3 * n] = ci
+        M[3 * n + 1, n : 2 * n] = -ci
+        M[3 * n + 1, 2 * n : 3 * n] = cr
+        for j, name in enumerate(self.pm.names):
+            sc = self.pm.scale[j]
+            col = 3 * n + 1 + j
+            M[:n, col] = self.sys.jac_p(x, p, name) * sc
+            dJ = jac_pdir(self.sys, x, p, name) * sc
+            M[n : 2 * n, col] = dJ @ qr
+            M[2 * n : 3 * n, col] = dJ @ qi
+        return M
+
+
+class FoldSystem:
+    """f = 0, J v = 0, c . v = 1.  Unknowns z = [x, v, s_1..s_k]."""
+
+    def __init__(self, pm: Params, c: np.ndarray) -> None:
+        self.pm = pm
+        self.sys = pm.sys
+        self.n = self.sys.n
+        self.c = np.asarray(c, dtype=float)
+
+    def split(self, z: np.ndarray):
+        n = self.n
+        return z[:n], z[n : 2 * n], z[2 * n :]
+
+    def residual(self, z: np.ndarray) -> np.ndarray:
+        x, v, s = self.split(z)
+        p = self.pm.values(s)
+        return np.concatenate([self.sys.f(x, p), self.sys.jac(x, p) @ v, [self.c @ v - 1.0]])
+
+    def jacobian(self, z: np.ndarray) -> np.ndarray:
+        n = self.n
+        x, v, s = self.split(z)
+        p = self.pm.values(s)
+        J = self.sys.jac(x, p)
+        (Hv,) = jac_dirs(self.sys, x, p, [v])
+        k = len(self.pm.names)
+        M = np.zeros((2 * n + 1, 2 * n + k))
+        M[:n, :n] = J
+        M[n : 2 * n, :n] = Hv
+        M[n : 2 * n, n : 2 * n] = J
+        M[2 * n, n : 2 * n] = self.c
+        for j, name in enumerate(self.pm.names):
+            sc = self.pm.scale[j]
+            M[:n, 2 * n + j] = self.sys.jac_p(x, p, name) * sc
+            M[n : 2 * n, 2 * n + j] = (jac_pdir(self.sys, x, p, name) * sc) @ v
+        return M
+
+
+def hopf_eigen(J: np.ndarray) -> tuple[float, np.ndarray] | None:
+    """omega > 0 and eigenvector of the complex pair nearest the imaginary axis."""
+    lam, V = np.linalg.eig(J)
+    mask = lam.imag > 1e-12 * (1 + np.abs(lam))
+    if not np.any(mask):
+        return None
+    idx = np.flatnonzero(mask)
+    k = idx[np.argmin(np.abs(lam[idx].real))]
+    q = V[:, k]
+    return float(lam[k].imag), q / np.linalg.norm(q)
+
+
+def left_vector(A: np.ndarray, lam: complex) -> np.ndarray:
+    """p with A^T p = lam p (smallest singular vector)."""
+    M = A.T - lam * np.eye(A.shape[0])
+    _, _, Vh = np.linalg.svd(M)
+    return Vh[-1].conj()
+
+
+def first_lyapunov(
+    sys: ODE, x: np.ndarray, p: Mapping, omega: float, q: np.ndarray
+) -> tuple[float, np.ndarray]:
+    """First Lyapunov coefficient in Kuznetsov's normalisation (negative: supercritical).
+
+    l1 = Re[<p, C(q,q,qb)> - 2 <p, B(q, A^-1 B(q,qb))> + <p, B(qb, (2iw - A)^-1 B(q,q))>]/(2w)
+    with A q = i w q, A^T p = -i w p, <p, q> = 1.  B and C are obtained as
+    directional derivatives of the Jacobian, so only real vectors reach jac.
+    """
+    n = x.size
+    A = sys.jac(x, p)
+    q = q / np.linalg.norm(q)
+    pv = left_vector(A, -1j * omega)
+    pv = pv / np.conj(np.vdot(pv, q))
+    a, b = q.real, q.imag
+    scale = 1.0 + np.max(np.abs(x))
+    h1, h2 = 1e-5 * scale, 1e-3 * scale
+
+    def jd(u: np.ndarray) -> np.ndarray:
+        return (sys.jac(x + h1 * u, p) - sys.jac(x - h1 * u, p)) / (2 * h1)
+
+    def j2(u: np.ndarray) -> np.ndarray:
+        # Second difference with one Richardson step: error O(h^4) + roundoff eps/h^2.
+        def d2(h: float) -> np.ndarray:
+            return (sys.jac(x + h * u, p) - 2 * A + sys.jac(x - h * u, p)) / h**2
+
+        return (4.0 * d2(h2) - d2(2.0 * h2)) / 3.0
+
+    Da, Db = jd(a), jd(b)
+    D2a, D2b = j2(a), j2(b)
+    Bqqb = Da @ a + Db @ b
+    Bqq = Da @ a - Db @ b + 2j * (Da @ b)
+    Cqqqb = D2a @ a + D2b @ a + 1j * (D2a @ b + D2b @ b)
+    r = np.linalg.solve(A, Bqqb)
+    Bqr = Da @ r + 1j * (Db @ r)
+    sv = np.linalg.solve(2j * omega * np.eye(n) - A, Bqq)
+    sr, si = sv.real, sv.imag
+    Bqbs = Da @ sr + Db @ si + 1j * (Da @ si - Db @ sr)
+    val = np.vdot(pv, Cqqqb) - 2 * np.vdot(pv, Bqr) + np.vdot(pv, Bqbs)
+    return float(val.real / (2 * omega)), pv

@@ -1,0 +1,491 @@
+"""Branches of periodic orbits by orthogonal collocation, with Floquet multipliers.
+
+Unknowns y = [U (nodal values), T / T0, s]; equations: collocation
+u' = T f(u, p) at the Gauss points, periodicity u(0) = u(1), and the integral
+phase condition int (u - u_ref) . u_ref' dtau = 0 against the predicted orbit.
+The Jacobian is assembled as one sparse matrix from vectorised blocks and
+factorised by SuperLU; the Floquet multipliers come from condensing the same
+blocks interval by interval into the monodromy matrix.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import scipy.sparse as sp
+
+from ._engine import Event, Factor, Options, Problem, Rec, both_ways, correct, tangent
+from ._systems import Params, check_bounds, check_options, check_user_points
+from .branch import Branch, SpecialPoint
+from .collocation import Collocation, Orbit
+from .ode import ODE, ContinuationError
+
+__all__ = ["cycles", "CycleProblem"]
+
+_DEFAULTS = dict(ds=0.01, ds_min=1e-9, ds_max=0.2, max_points=300, max_newton=10)
+
+
+def monodromy(col: Collocation, blk: np.ndarray) -> np.ndarray:
+    """Monodromy matrix from the collocation blocks (N, m, n, m+1, n)."""
+    N, m, n = col.N, col.m, col.n
+    B = blk.reshape(N, m * n, (m + 1) * n)
+    # Interval j maps u_j(0) to u_j(1): solve the square block for the other nodes.
+    Phi = -np.linalg.solve(B[:, :, n:], B[:, :, :n])[:, -n:, :]
+    while Phi.shape[0] > 1:  # ordered product Phi_{N-1} ... Phi_0, pairwise
+        if Phi.shape[0] % 2:
+            Phi = np.concatenate([Phi, np.eye(n)[None]], axis=0)
+        Phi = Phi[1::2] @ Phi[0::2]
+    return Phi[0]
+
+
+def split_multipliers(mu: np.ndarray) -> tuple[np.ndarray, float]:
+    """Remove the trivial multiplier (nearest 1); return the rest and its distance to 1."""
+    k = int(np.argmin(np.abs(mu - 1.0)))
+    return np.delete(mu, k), float(abs(mu[k] - 1.0))
+
+
+class CycleProblem(Problem):
+    """Collocation problem with ``len(pm.names)`` free parameters (1 for a branch)."""
+
+    def __init__(
+        self,
+        sys: ODE,
+        pm: Params,
+        ntst: int,
+        ncol: int,
+        tau: np.ndarray,
+        T0: float,
+        user_points: dict[str, list[float]],
+        adapt: int = 3,
+        hopf_start: bool = False,
+    ) -> None:
+        self.sys, self.pm = sys, pm
+        self.n = n = sys.n
+        self.col = Collocation(n, ntst, ncol)
+        self.tau = np.array(tau, dtype=float)
+        self.T0 = float(T0)
+        self.npar = len(pm.names)
+        self.nvar = self.col.nu + 1 + self.npar
+        self.adapt = adapt
+        self.hopf_start = hopf_start
+        self._set_weights()
+        self.bounds = [
+            (self.col.nu + 1 + k, pm.scaled(k, pm.lo[k]), pm.scaled(k, pm.hi[k]), name)
+            for k, name in enumerate(pm.names)
+        ]
+        self.user_points = [
+            (self.col.nu + 1 + k, pm.scaled(k, v), name)
+            for k, name in enumerate(pm.names)
+            for v in user_points.get(name, [])
+        ]
+        self.events = [
+            Event("LPC", "lpc", "lpc"),
+            Event("PD", "pd", "pd"),
+            Event("NS", "ns_count", "ns", mode="count"),
+        ]
+        self.ref_u = None
+        self.ref_du = None
+
+    # ------------------------------------------------------------ layout
+    def _set_weights(self) -> None:
+        wn = self.col.node_weights(self.tau)
+        self.weights = np.concatenate([np.repeat(wn, self.n), np.ones(1 + self.npar)])
+
+    def unpack(self, y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
+        nu = self.col.nu
+        return y[:nu].reshape(self.col.nnodes, self.n), self.T0 * y[nu], y[nu + 1 :]
+
+    def pack(self, U: np.ndarray, T: float, s: np.ndarray) -> np.ndarray:
+        return np.concatenate([U.ravel(), [T / self.T0], np.atleast_1d(s)])
+
+    def param_value(self, idx: int, s: float) -> float:
+        return self.pm.value(idx - self.col.nu - 1, s)
+
+    def describe(self, y: np.ndarray) -> str:
+        _, T, s = self.unpack(y)
+        ps = ", ".join(f"{k} = {self.pm.value(i, s[i]):.10g}" for i, k in enumerate(self.pm.names))
+        return f"{ps}, period {T:.6g}"
+
+    def set_reference(self, y: np.ndarray) -> None:
+        U, _, _ = self.unpack(y)
+        self.ref_u, self.ref_du = self.col.at_collocation(U, self.tau)
+
+    # ------------------------------------------------------------ equations
+    def _eval(self, y: np.ndarray, jac: bool):
+        col, n = self.col, self.n
+        U, T, s = self.unpack(y)
+        p = self.pm.values(s)
+        u, du = col.at_collocation(U, self.tau)
+        X = u.reshape(-1, n).T
+        F = self.sys.f_batch(X, p).T.reshape(col.N, col.m, n)
+        if not jac:
+            return U, T, s, p, u, du, F, None, X
+        Jc = self.sys.jac_batch(X, p).reshape(col.N, col.m, n, 1, n)
+        h = np.diff(self.tau)
+        eye = np.eye(n)[None, None, :, None, :]
+        D = col.Dc[None, :, None, :, None] / h[:, None, None, None, None]
+        blk = D * eye - T * col.Lc[None, :, None, :, None] * Jc
+        return U, T, s, p, u, du, F, blk, X
+
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        U, T, s, p, u, du, F, _, _ = self._eval(y, False)
+        h = np.diff(self.tau)
+        rc = (du - T * F).ravel()
+        rp = U[0] - U[-1]
+        ph = np.sum(h[:, None] * self.col.w[None, :] * np.sum((u - self.ref_u) * self.ref_du, -1))
+        return np.concatenate([rc, rp, [ph]])
+
+    def _jac_parts(self, y: np.ndarray):
+        """COO parts of the Jacobian of [collocation; periodicity; phase]."""
+        col, n = self.col, self.n
+        U, T, s, p, u, du, F, blk, X = self._eval(y, True)
+        h = np.diff(self.tau)
+        nc, nu = col.ncoll, col.nu
+        rows = [col.blk_rows]
+        cols = [col.blk_cols]
+        vals = [blk.ravel()]
+        ar = np.arange(nc)
+        rows.append(ar)
+        cols.append(np.full(nc, nu))
+        vals.append(-self.T0 * F.ravel())
+        for k, name in enumerate(self.pm.names):
+            Fp = self.sys.jac_p_batch(X, p, name).T.ravel()
+            rows.append(ar)
+            cols.append(np.full(nc, nu + 1 + k))
+            vals.append(-T * self.pm.scale[k] * Fp)
+        ia = np.arange(n)
+        rows += [nc + ia, nc + ia]
+        cols += [ia, (col.nnodes - 1) * n + ia]
+        vals += [np.ones(n), -np.ones(n)]
+        phi = np.einsum("j,i,ik,jin->jkn", h, col.w, col.Lc, self.ref_du).ravel()
+        rows.append(np.full(phi.size, nc + n))
+        cols.append(col.node_cols)
+        vals.append(phi)
+        return rows, cols, vals, blk
+
+    def factor(self, y: np.ndarray, row: np.ndarray) -> Factor:
+        rows, cols, vals, _ = self._jac_parts(y)
+        r = self.nvar - 1
+        rows.append(np.full(self.nvar, r))
+        cols.append(np.arange(self.nvar))
+        vals.append(row)
+        A = sp.csc_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+            shape=(self.nvar, self.nvar),
+        )
+        return Factor(A)
+
+    # ------------------------------------------------------------ data per point
+    def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
+        U, T, s, p, u, du, F, blk, X = self._eval(y, True)
+        M = monodromy(self.col, blk)
+        mult = np.linalg.eigvals(M)
+        rest, triv = split_multipliers(mult)
+        amax, amin = self.col.extrema(U, self.tau)
+        res = float(max(np.max(np.abs(du - T * F)), np.max(np.abs(U[0] - U[-1]))))
+        upper = rest[rest.imag > 1e-8 * (1 + np.abs(rest))]
+        tests = {
+            "lpc": float(t[self.col.nu + 1]),
+            "pd": float(np.prod(1.0 + mult).real),
+            "ns_count": int(np.sum(np.abs(upper) > 1.0)),
+            "ns": float(np.prod(np.abs(upper) - 1.0)) if upper.size else np.nan,
+        }
+        stable = bool(rest.size == 0 or np.max(np.abs(rest)) < 1.0)
+        return {
+            "tests": tests,
+            "eig": mult,
+            "stable": stable,
+            "residual": res,
+            "period": T,
+            "max": amax,
+            "min": amin,
+            "trivial": triv,
+            "orbit": Orbit(self.col, self.tau, U, T),
+            "amp": float(np.max(amax - amin) / 2.0),
+        }
+
+    def refine(self, kind: str, rec: Rec) -> Rec | None:
+        mult = rec.data["eig"]
+        rest, _ = split_multipliers(mult)
+        if kind == "PD":
+            k = int(np.argmin(np.abs(rest + 1.0)))
+            if abs(rest[k] + 1.0) > 1e-4:
+                return None
+            rec.extra["multiplier"] = float(rest[k].real)
+        elif kind == "NS":
+            up = rest[rest.imag > 1e-6]
+            if not up.size:
+                return None
+            k = int(np.argmin(np.abs(np.abs(up) - 1.0)))
+            if abs(abs(up[k]) - 1.0) > 1e-4:
+                return None
+            rec.extra["multiplier"] = complex(up[k])
+            rec.extra["theta"] = float(np.angle(up[k]))
+        return rec
+
+    def after_accept(self, rec: Rec, count: int) -> Rec:
+        if not self.adapt or count % self.adapt:
+            return rec
+        U, T, s = self.unpack(rec.y)
+        new_tau = self.col.adapt_mesh(U, self.tau)
+        if np.max(np.abs(new_tau - self.tau)) < 1e-3 / self.col.N:
+            return rec
+        pts = self.col.nodes_tau(new_tau)
+        Un = self.col.evaluate(U, self.tau, pts)
+        Un[-1] = Un[0]
+        tU, _, _ = self.unpack(rec.t)
+        tn = self.col.evaluate(tU, self.tau, pts)
+        tn[-1] = tn[0]
+        self.tau = new_tau
+        self._set_weights()
+        y = self.pack(Un, T, s)
+        t = np.concatenate([tn.ravel(), rec.t[self.col.nu :]])
+        t /= np.sqrt(t @ (self.weights * t))
+        return Rec(y, t, rec.data, rec.kind, rec.nit, rec.extra)
+
+    def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
+        """Stop where the orbit shrinks through zero amplitude: a Hopf point."""
+        Ua, _, sa = self.unpack(prev.y)
+        Ub, _, sb = self.unpack(new.y)
+        if prev.data["amp"] == 0.0 or len(recs) < 2:
+            return None
+        w = self.weights[: self.col.nu].reshape(-1, self.n)
+        ca, cb = Ua - np.sum(w * Ua, 0), Ub - np.sum(w * Ub, 0)
+        corr = np.sum(w * ca * cb)
+        if corr < 0:
+            # Parameters are even in the signed amplitude near a Hopf point: fit
+            # p(A) through the last three points and evaluate at A = 0.
+            amps = [prev.data["amp"], -new.data["amp"]]
+            ss = [sa, sb]
+            if len(recs) >= 2 and recs[-2].data.get("amp", 0) > 0:
+                amps.insert(0, recs[-2].data["amp"])
+                ss.insert(0, self.unpack(recs[-2].y)[2])
+            vals = []
+            for i in range(self.npar):
+                coef = np.polyfit(amps, [z[i] for z in ss], len(amps) - 1)
+                vals.append(self.pm.value(i, np.polyval(coef, 0.0)))
+            ps = ", ".join(f"{k} = {v:.8g}" for k, v in zip(self.pm.names, vals, strict=True))
+            return f"reached zero amplitude: the branch ends at a Hopf point near {ps}"
+        return None
+
+
+def _orbit_input(sys: ODE, orbit: Any) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        t, X = orbit
+    except (TypeError, ValueError):
+        raise ContinuationError(
+            "start must be a Hopf SpecialPoint, a cycle SpecialPoint, or a pair (t, X) "
+            "covering one period"
+        ) from None
+    t = np.asarray(t, dtype=float)
+    X = np.asarray(X, dtype=float)
+    n = sys.n if sys.n is not None else (X.shape[1] if X.shape[0] == t.size else X.shape[0])
+    if X.shape == (n, t.size) and X.shape != (t.size, n):
+        X = X.T
+    if X.shape != (t.size, n):
+        raise ContinuationError(f"orbit X has shape {X.shape}; expected ({t.size}, {n})")
+    sys.check_state(X[0], "the orbit's state")
+    if t.size < 8 or not np.all(np.diff(t) > 0):
+        raise ContinuationError("orbit times must be increasing, with at least 8 samples")
+    return t, X
+
+
+def cycles(
+    sys: ODE,
+    start: SpecialPoint | tuple[np.ndarray, np.ndarray],
+    name: str,
+    bounds: tuple[float, float],
+    *,
+    ntst: int = 40,
+    ncol: int = 4,
+    adapt: int = 3,
+    amplitude: float | None = None,
+    direction: str | None = None,
+    user_points: Mapping[str, Sequence[float]] | None = None,
+    **options: Any,
+) -> Branch:
+    """Continue a branch of periodic orbits in one parameter.
+
+    Parameters
+    ----------
+    sys : ODE
+    start : SpecialPoint or (t, X)
+        A Hopf point ("H") of an equilibrium branch; a point of a cycle branch; or a
+        user orbit sampled over one period, ``t`` (m,) and ``X`` (m, n), e.g. from a
+        simulation, at ``sys.params``.
+    name : str
+        The continuation parameter.
+    bounds : (lo, hi)
+        Inclusive parameter bounds.
+    ntst, ncol : int
+        Mesh intervals and collocation points per interval.
+    adapt : int
+        Re-distribute the mesh every ``adapt`` points (0: fixed mesh).
+    amplitude : float, optional
+        Initial step from a Hopf point (default ``ds``), in state units.
+    direction : {"both", "+", "-"}, optional
+        From a Hopf point the branch runs away from it; otherwise both ways.
+    user_points : dict, optional
+        ``{name: [v, ...]}`` parameter values to land on (kind "UZ").
+    **options
+        ``ds, ds_min, ds_max, max_points, max_newton, xtol, detect``.
+
+    Returns
+    -------
+    Branch
+        ``points`` has ``period`` and ``max_<s>``/``min_<s>`` for each state;
+        ``eigenvalues`` holds the Floquet multipliers; ``orbit(i)`` samples a cycle.
+    """
+    opts = Options.from_kwargs(_DEFAULTS, options)
+    check_options(options)
+    sys.check_param(name)
+    if isinstance(start, SpecialPoint):
+        base = dict(start.params)
+    else:
+        base = dict(sys.params)
+    bnds = check_bounds(sys, [name], {name: bounds}, base)
+    ups = check_user_points(user_points, [name])
+    pm = Params(sys, base, [name], bnds)
+    tau0 = np.linspace(0.0, 1.0, ntst + 1)
+
+    if isinstance(start, SpecialPoint) and start.kind == "H":
+        x = sys.check_state(start.x, "the Hopf point's x")
+        if "q" not in start.data or "omega" not in start.data:
+            raise ContinuationError("the Hopf point carries no eigenvector; recompute it")
+        fx = sys.f(x, base)
+        if np.max(np.abs(fx)) > 1e-6 * (1 + np.max(np.abs(sys.jac(x, base)))) * (
+            1 + np.max(np.abs(x))
+        ):
+            raise ContinuationError("the start point is not an equilibrium at its parameters")
+        omega, q = float(start.data["omega"]), np.asarray(start.data["q"])
+        T0 = 2 * np.pi / omega
+
+        def make() -> CycleProblem:
+            return CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt, hopf_start=True)
+
+        def start_fn(prob: CycleProblem) -> Rec:
+            col = prob.col
+            th = 2 * np.pi * col.nodes_tau(prob.tau)
+            prof = np.real(q[None, :] * np.exp(1j * th)[:, None])
+            y0 = prob.pack(np.tile(x, (col.nnodes, 1)), T0, [0.0])
+            t0 = np.concatenate([prof.ravel(), [0.0], [0.0]])
+            t0 /= np.sqrt(t0 @ (prob.weights * t0))
+            return Rec(y0, t0, {})
+
+        if amplitude is not None:
+            opts.ds = float(amplitude)
+        direction = direction or "+"
+        recs, why, prob = both_ways(make, start_fn, opts, direction)
+        return _branch(sys, pm, recs, why)
+
+    if isinstance(start, SpecialPoint):
+        orb = start.data.get("orbit")
+        if not isinstance(orb, Orbit):
+            raise ContinuationError(
+                f"cannot start cycles from a {start.kind!r} point: it has no orbit"
+            )
+        t_s, X = orb.sample(4)
+    else:
+        t_s, X = _orbit_input(sys, start)
+    T0 = float(t_s[-1] - t_s[0])
+    tt = (t_s - t_s[0]) / T0
+
+    def make() -> CycleProblem:
+        return CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt)
+
+    probe = make()
+    y_start = _correct_orbit(probe, tt, X, opts)
+    tau_start = probe.tau.copy()
+
+    def make2() -> CycleProblem:
+        return CycleProblem(sys, pm, ntst, ncol, tau_start, T0, ups, adapt)
+
+    def start_fn(prob: CycleProblem) -> Rec:
+        e = np.zeros(prob.nvar)
+        e[-1] = 1.0
+        prob.set_reference(y_start)
+        t0 = tangent(prob.factor(y_start, e), prob.weights, prob.nvar)
+        if t0[-1] < 0:
+            t0 = -t0
+        return Rec(y_start, t0, {})
+
+    p0, (lo, hi) = base[name], bnds[name]
+    if direction is None:
+        direction = "+" if p0 == lo else "-" if p0 == hi else "both"
+    recs, why, prob = both_ways(make2, start_fn, opts, direction)
+    return _branch(sys, pm, recs, why)
+
+
+def _correct_orbit(prob: CycleProblem, tt: np.ndarray, X: np.ndarray, opts: Options) -> np.ndarray:
+    """Interpolate a sampled orbit onto the mesh and solve at fixed parameter."""
+    col = prob.col
+    pts = col.nodes_tau(prob.tau)
+    ext_t = np.concatenate([tt - 1.0, tt, tt + 1.0])
+    U = np.column_stack([np.interp(pts, ext_t, np.tile(X[:, k], 3)) for k in range(prob.n)])
+    U[-1] = U[0]
+    y = prob.pack(U, prob.T0, [0.0])
+    e = np.zeros(prob.nvar)
+    e[-1] = 1.0
+    for _ in range(3):
+        prob.set_reference(y)
+        sol = correct(prob, y, e, 0.0, opts, maxit=30)
+        if sol is None:
+            raise ContinuationError(
+                "the given orbit is not close to a periodic orbit at the start parameters "
+                "(Newton did not converge)"
+            )
+        y = sol[0]
+        Uc, T, s = prob.unpack(y)
+        if np.max(np.abs(Uc - Uc.mean(0))) < 1e-8 * (1 + np.max(np.abs(Uc))):
+            raise ContinuationError("the given orbit collapsed to an equilibrium")
+        if not prob.adapt:
+            break
+        new_tau = col.adapt_mesh(Uc, prob.tau)
+        Un = col.evaluate(Uc, prob.tau, col.nodes_tau(new_tau))
+        Un[-1] = Un[0]
+        prob.tau = new_tau
+        prob._set_weights()
+        y = prob.pack(Un, T, s)
+    prob.set_reference(y)
+    sol = correct(prob, y, e, 0.0, opts, maxit=30)
+    if sol is None:
+        raise ContinuationError("Newton did not converge on the given orbit")
+    return sol[0]
+
+
+def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str) -> Branch:
+    rows, special, eigs, orbits = [], [], [], []
+    k = len(pm.names)
+    for i, r in enumerate(recs):
+        d = r.data
+        orb = d["orbit"]
+        s = r.y[-k:]
+        p = pm.values(s)
+        row = dict(p)
+        row.update(zip(sys.states, orb.U[0], strict=True))
+        row["period"] = d["period"]
+        for j, st in enumerate(sys.states):
+            row[f"max_{st}"] = d["max"][j]
+            row[f"min_{st}"] = d["min"][j]
+        row["stable"] = d["stable"]
+        row["residual"] = d["residual"]
+        row["trivial_multiplier_error"] = d["trivial"]
+        row["special"] = r.kind
+        rows.append(row)
+        eigs.append(d["eig"])
+        orbits.append(orb)
+        if r.kind:
+            data = {kk: v for kk, v in r.extra.items() if kk != "ds"}
+            data.update(
+                period=d["period"],
+                multipliers=d["eig"],
+                orbit=orb,
+                residual=d["residual"],
+                tangent=r.t.copy(),
+            )
+            special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i))
+    df = pd.DataFrame(rows)
+    return Branch("cycles", tuple(pm.names), df, special, why, eigs, orbits, sys.states)

@@ -1,0 +1,279 @@
+"""The problem object: an autonomous ODE dx/dt = f(x, p) with named parameters.
+
+Derivatives the user does not supply are computed by complex step through ``f``
+when ``f`` is complex-safe (checked once against finite differences), otherwise by
+central differences.  Complex numbers never reach a user's ``jac`` or ``jac_p``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+__all__ = ["ODE", "ContinuationError"]
+
+_EPS = np.finfo(float).eps
+_CSTEP = 1e-20
+
+
+class ContinuationError(ValueError):
+    """Bad input or a failed start, reported in the user's terms."""
+
+
+class ODE:
+    """An autonomous ODE ``dx/dt = f(x, p)`` for continuation.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x, p) -> ndarray (n,)`` with ``x`` a 1-D array and ``p`` a mapping
+        name -> float.
+    params : mapping
+        Parameter values; copied, never modified by any solver.
+    jac : callable, optional
+        ``jac(x, p) -> ndarray (n, n)``.  Computed numerically when absent.
+    jac_p : callable, optional
+        ``jac_p(x, p, name) -> ndarray (n,)``, derivative of ``f`` in one parameter.
+    states : sequence of str, optional
+        State names; default ``x0, x1, ...`` (the dimension is then taken from the
+        first start vector, or from ``n``).
+    f_batch : callable, optional
+        ``f_batch(X, p) -> (n, m)`` for ``X`` of shape ``(n, m)``: many states at once.
+    jac_batch : callable, optional
+        ``jac_batch(X, p) -> (m, n, n)``.
+    n : int, optional
+        Number of states when ``states`` is not given.
+
+    Notes
+    -----
+    Subclasses may override :meth:`f`, :meth:`jac`, :meth:`jac_p`, :meth:`f_batch`
+    and :meth:`jac_batch` instead of passing callables.
+    """
+
+    def __init__(
+        self,
+        f: Callable | None = None,
+        params: Mapping[str, float] | None = None,
+        jac: Callable | None = None,
+        jac_p: Callable | None = None,
+        states: Sequence[str] | None = None,
+        *,
+        f_batch: Callable | None = None,
+        jac_batch: Callable | None = None,
+        n: int | None = None,
+    ) -> None:
+        if f is None and type(self).f is ODE.f:
+            raise ContinuationError("ODE needs a right-hand side f(x, p)")
+        if f is not None and not callable(f):
+            raise ContinuationError("f must be callable as f(x, p)")
+        self._f = f
+        self._jac = jac
+        self._jac_p = jac_p
+        self._f_batch_user = f_batch
+        self._jac_batch_user = jac_batch
+        params = {} if params is None else params
+        if not isinstance(params, Mapping):
+            raise ContinuationError("params must be a mapping name -> value")
+        self.params: dict[str, float] = {str(k): float(v) for k, v in params.items()}
+        self._states: list[str] | None = None
+        if states is not None:
+            self._states = [str(s) for s in states]
+            if len(set(self._states)) != len(self._states):
+                raise ContinuationError("state names must be unique")
+            if n is not None and n != len(self._states):
+                raise ContinuationError(f"n={n} but {len(self._states)} state names given")
+        elif n is not None:
+            self._states = [f"x{i}" for i in range(int(n))]
+        self._cstep_x: bool | None = None
+        self._cstep_p: dict[str, bool] = {}
+
+    # ------------------------------------------------------------------ structure
+    @property
+    def states(self) -> list[str]:
+        """Names of the state components."""
+        if self._states is None:
+            raise ContinuationError("the number of states is not known yet; pass states= or n=")
+        return list(self._states)
+
+    @property
+    def n(self) -> int | None:
+        """Number of states, or None before it is known."""
+        return None if self._states is None else len(self._states)
+
+    @property
+    def has_jac(self) -> bool:
+        """True when an analytic state Jacobian is available."""
+        return self._jac is not None or type(self).jac is not ODE.jac
+
+    @property
+    def has_jac_p(self) -> bool:
+        """True when an analytic parameter derivative is available."""
+        return self._jac_p is not None or type(self).jac_p is not ODE.jac_p
+
+    @property
+    def has_batch(self) -> bool:
+        """True when vectorised evaluation is supplied."""
+        return self._f_batch_user is not None or type(self).f_batch is not ODE.f_batch
+
+    def check_param(self, name: str) -> None:
+        """Raise a clear error if ``name`` is not a parameter."""
+        if name not in self.params:
+            known = ", ".join(sorted(self.params)) or "(none)"
+            raise ContinuationError(f"unknown parameter {name!r}; the system has: {known}")
+
+    def check_state(self, x: Sequence[float], what: str = "x0") -> np.ndarray:
+        """Return ``x`` as a float vector of the right length, fixing ``n`` if unknown."""
+        x = np.asarray(x, dtype=float)
+        if x.ndim != 1:
+            raise ContinuationError(f"{what} must be a 1-D vector, got shape {x.shape}")
+        if self._states is None:
+            self._states = [f"x{i}" for i in range(x.size)]
+        if x.size != len(self._states):
+            raise ContinuationError(
+                f"{what} has length {x.size} but the system has {len(self._states)} states "
+                f"({', '.join(self._states)})"
+            )
+        if not np.all(np.isfinite(x)):
+            raise ContinuationError(f"{what} contains non-finite values")
+        return x
+
+    def with_params(self, **values: float) -> dict[str, float]:
+        """A new parameter dict with some values replaced."""
+        p = dict(self.params)
+        for k, v in values.items():
+            self.check_param(k)
+            p[k] = float(v)
+        return p
+
+    # ------------------------------------------------------------------ evaluation
+    def f(self, x: np.ndarray, p: Mapping[str, float] | None = None) -> np.ndarray:
+        """Right-hand side at one state."""
+        p = self.params if p is None else p
+        return np.asarray(self._f(x, p))
+
+    def jac(self, x: np.ndarray, p: Mapping[str, float] | None = None) -> np.ndarray:
+        """State Jacobian ``df/dx`` (n, n)."""
+        p = self.params if p is None else p
+        if self._jac is not None:
+            return np.asarray(self._jac(x, p), dtype=float)
+        return self._numjac(np.asarray(x, dtype=float), p)
+
+    def jac_p(self, x: np.ndarray, p: Mapping[str, float] | None, name: str) -> np.ndarray:
+        """Parameter derivative ``df/dp[name]`` (n,)."""
+        p = self.params if p is None else p
+        if self._jac_p is not None:
+            return np.asarray(self._jac_p(x, p, name), dtype=float)
+        return self._numjac_p(np.asarray(x, dtype=float), p, name)
+
+    def f_batch(self, X: np.ndarray, p: Mapping[str, float] | None = None) -> np.ndarray:
+        """Right-hand side at many states: ``X`` (n, m) -> (n, m)."""
+        p = self.params if p is None else p
+        if self._f_batch_user is not None:
+            return np.asarray(self._f_batch_user(X, p))
+        return np.stack([self.f(X[:, i], p) for i in range(X.shape[1])], axis=1)
+
+    def jac_batch(self, X: np.ndarray, p: Mapping[str, float] | None = None) -> np.ndarray:
+        """State Jacobians at many states: ``X`` (n, m) -> (m, n, n)."""
+        p = self.params if p is None else p
+        if self._jac_batch_user is not None:
+            return np.asarray(self._jac_batch_user(X, p), dtype=float)
+        if not self.has_jac and self.has_batch and self._complex_ok_x(X[:, 0], p):
+            n, m = X.shape
+            h = _CSTEP
+            Xc = X[:, :, None] + 1j * h * np.eye(n)[:, None, :]
+            out = self.f_batch(Xc.reshape(n, m * n), p).reshape(n, m, n)
+            return np.ascontiguousarray(np.transpose(out.imag / h, (1, 0, 2)))
+        return np.stack([self.jac(X[:, i], p) for i in range(X.shape[1])], axis=0)
+
+    def jac_p_batch(self, X: np.ndarray, p: Mapping[str, float], name: str) -> np.ndarray:
+        """Parameter derivatives at many states: ``X`` (n, m) -> (n, m)."""
+        if not self.has_jac_p and self.has_batch and self._complex_ok_p(X[:, 0], p, name):
+            q = dict(p)
+            h = _CSTEP * max(1.0, abs(p[name]))
+            q[name] = p[name] + 1j * h
+            return np.asarray(self.f_batch(X.astype(complex), q)).imag / h
+        if not self.has_jac_p and self.has_batch:
+            h = _EPS ** (1 / 3) * max(1.0, abs(p[name]))
+            qp, qm = dict(p), dict(p)
+            qp[name] += h
+            qm[name] -= h
+            return (self.f_batch(X, qp) - self.f_batch(X, qm)) / (2 * h)
+        return np.stack([self.jac_p(X[:, i], p, name) for i in range(X.shape[1])], axis=1)
+
+    # ------------------------------------------------------------------ numerics
+    def _complex_ok_x(self, x: np.ndarray, p: Mapping[str, float]) -> bool:
+        if self._cstep_x is None:
+            rng = np.random.default_rng(12345)
+            v = rng.standard_normal(x.size)
+            v /= np.linalg.norm(v)
+            self._cstep_x = _probe(lambda z: self.f(x + z * v, p), x, v)
+        return self._cstep_x
+
+    def _complex_ok_p(self, x: np.ndarray, p: Mapping[str, float], name: str) -> bool:
+        if name not in self._cstep_p:
+            scale = max(1.0, abs(p[name]))
+
+            def g(z: complex) -> np.ndarray:
+                q = dict(p)
+                q[name] = p[name] + z * scale
+                return self.f(x, q)
+
+            self._cstep_p[name] = _probe(g, x, None)
+        return self._cstep_p[name]
+
+    def _numjac(self, x: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
+        n = x.size
+        if self._complex_ok_x(x, p):
+            if self.has_batch:
+                Xc = x[:, None] + 1j * _CSTEP * np.eye(n)
+                return np.asarray(self.f_batch(Xc, p)).imag / _CSTEP
+            J = np.empty((n, n))
+            for k in range(n):
+                xc = x.astype(complex)
+                xc[k] += 1j * _CSTEP
+                J[:, k] = self.f(xc, p).imag / _CSTEP
+            return J
+        J = np.empty((n, n))
+        for k in range(n):
+            h = _EPS ** (1 / 3) * max(1.0, abs(x[k]))
+            xp, xm = x.copy(), x.copy()
+            xp[k] += h
+            xm[k] -= h
+            J[:, k] = (self.f(xp, p) - self.f(xm, p)) / (xp[k] - xm[k])
+        return J
+
+    def _numjac_p(self, x: np.ndarray, p: Mapping[str, float], name: str) -> np.ndarray:
+        scale = max(1.0, abs(p[name]))
+        if self._complex_ok_p(x, p, name):
+            q = dict(p)
+            h = _CSTEP * scale
+            q[name] = p[name] + 1j * h
+            return self.f(x.astype(complex), q).imag / h
+        h = _EPS ** (1 / 3) * scale
+        qp, qm = dict(p), dict(p)
+        qp[name] += h
+        qm[name] -= h
+        return (self.f(x, qp) - self.f(x, qm)) / (2 * h)
+
+    def __repr__(self) -> str:
+        n = "?" if self._states is None else len(self._states)
+        return f"ODE(n={n}, params={self.params!r})"
+
+
+def _probe(g: Callable[[complex], np.ndarray], x: np.ndarray, v: np.ndarray | None) -> bool:
+    """True if complex step through ``g`` agrees with central differences."""
+    try:
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = np.asarray(g(1j * _CSTEP))
+        if not np.iscomplexobj(out) or not np.all(np.isfinite(out)):
+            return False
+        d_cs = out.imag / _CSTEP
+        h = 1e-6
+        d_fd = (np.asarray(g(h)).real - np.asarray(g(-h)).real) / (2 * h)
+    except (TypeError, ValueError, ArithmeticError):
+        return False
+    scale = max(np.max(np.abs(d_fd)), np.max(np.abs(d_cs)), 1e-300)
+    return bool(np.max(np.abs(d_cs - d_fd)) <= 1e-5 * scale + 1e-8)

@@ -1,0 +1,217 @@
+"""Limit cycles by collocation: exact normal-form answers, series, orders, simulation."""
+
+import numpy as np
+import pytest
+from cont_systems import bautin, hopf_normal_form, van_der_pol, vdp_period
+from scipy.integrate import solve_ivp
+
+from shimmylib import continuation as cont
+
+
+def hopf_start(sys, lo=-0.5, hi=0.5):
+    eq = cont.equilibria(sys, [0.0] * sys.n, "mu", (lo, hi))
+    return eq.of_kind("H")[0]
+
+
+@pytest.mark.parametrize("a,b,w", [(-1.0, 0.3, 2.0), (0.5, -0.7, 1.3)])
+def test_hopf_normal_form_cycles(a, b, w):
+    sys = hopf_normal_form(a, b, w)
+    lc = cont.cycles(sys, hopf_start(sys), "mu", (-0.5, 0.5))
+    df = lc.points.iloc[1:]
+    r2 = -df.mu / a
+    assert (r2 > 0).all() and len(df) > 8
+    # Amplitude from the polynomial, period, and the radial multiplier exp(-2 mu T).
+    assert np.max(np.abs(df.max_x**2 - r2)) < 1e-10
+    assert np.max(np.abs(df.min_y + np.sqrt(r2))) < 1e-10
+    assert np.max(np.abs(df.period - 2 * np.pi / (w + b * r2))) < 1e-10
+    for i in range(1, len(lc.points)):
+        mult = lc.eigenvalues[i]
+        k = np.argmin(np.abs(mult - 1))
+        other = np.delete(mult, k)[0]
+        row = lc.points.iloc[i]
+        assert abs(mult[k] - 1) < 1e-6
+        assert abs(other / np.exp(-2 * row.mu * row.period) - 1) < 1e-8
+    assert (df.stable == (a < 0)).all()
+    assert lc.stop_reason.startswith("reached the bound")
+    assert not lc.special
+
+
+def test_bautin_lpc_and_stability_by_simulation():
+    sys = bautin(1.0)
+    eq = cont.equilibria(sys, [0.0, 0.0], "b1", (-0.5, 0.5))
+    (h,) = eq.of_kind("H")
+    lc = cont.cycles(sys, h, "b1", (-0.5, 0.5), user_points={"b1": [-0.2]})
+    (lpc,) = lc.of_kind("LPC")
+    assert abs(lpc.params["b1"] + 0.25) < 1e-9
+    x, y = lpc.data["orbit"].U.T
+    assert np.max(np.abs(x**2 + y**2 - 0.5)) < 1e-8
+    uz = lc.of_kind("UZ")
+    assert len(uz) == 2
+    inner, outer = sorted(uz, key=lambda s: s.data["orbit"].U[:, 0].max())
+    r_in = np.sqrt((1 - np.sqrt(1 - 0.8)) / 2)
+    r_out = np.sqrt((1 + np.sqrt(1 - 0.8)) / 2)
+    assert abs(inner.data["orbit"].U[:, 0].max() - r_in) < 1e-10
+    assert abs(outer.data["orbit"].U[:, 0].max() - r_out) < 1e-10
+    st = lc.points.stable.to_numpy()
+    assert not st[inner.index] and st[outer.index]
+
+    def radius_after(b1, r0, t_end=60.0):
+        p = dict(sys.params, b1=b1)
+        sol = solve_ivp(lambda t, x: sys.f(x, p), (0, t_end), [r0, 0.0], rtol=1e-10, atol=1e-12)
+        return np.hypot(*sol.y[:, -1])
+
+    # Both sides of the fold of cycles: inside it two cycles, beyond it none.
+    assert radius_after(-0.2, r_in * 0.98) < 1e-3
+    assert abs(radius_after(-0.2, r_in * 1.02) - r_out) < 1e-6
+    assert abs(radius_after(-0.2, r_out * 1.05) - r_out) < 1e-6
+    assert radius_after(-0.3, 0.7) < 1e-3
+
+
+def test_van_der_pol_period_series_from_user_orbit():
+    sys = van_der_pol(0.1)
+    t = np.linspace(0, 2 * np.pi, 50)
+    X = np.column_stack([2 * np.cos(t), -2 * np.sin(t)])
+    lc = cont.cycles(sys, (t, X), "mu", (0.02, 0.3), user_points={"mu": [0.05, 0.2]})
+    df = lc.points
+    assert df.mu.min() == 0.02 and df.mu.max() == 0.3
+    assert np.max(np.abs(df.period - vdp_period(df.mu))) < 1e-9
+    assert [round(s.params["mu"], 12) for s in lc.of_kind("UZ")] == [0.05, 0.2]
+    assert (df.trivial_multiplier_error < 1e-6).all()
+    assert df.stable.all()
+
+
+def test_van_der_pol_from_simulation():
+    sys = van_der_pol(1.0)
+    sol = solve_ivp(
+        lambda t, x: sys.f(x, sys.params),
+        (0, 60),
+        [2.0, 0.0],
+        rtol=1e-8,
+        atol=1e-10,
+        dense_output=True,
+    )
+    tt = np.linspace(40, 60, 20001)
+    xs = sol.sol(tt)
+    up = np.flatnonzero((xs[1, :-1] < 0) & (xs[1, 1:] >= 0))  # v crosses 0 upwards
+    t0, t1 = tt[up[-2]], tt[up[-1]]
+    ts = np.linspace(t0, t1, 200)
+    lc = cont.cycles(sys, (ts, sol.sol(ts).T), "mu", (0.5, 1.5), max_points=20)
+    k = int(np.argmin(np.abs(lc.points.mu - 1.0)))
+    assert lc.points.mu.iloc[k] == 1.0
+    assert abs(lc.points.period.iloc[k] - 6.663286859323130) < 1e-8
+
+
+def test_mesh_refinement_orders():
+    """Fixed uniform mesh: period error ~ h^(2m) (superconvergence), orbit error in the
+    sup norm ~ h^(m+1); the amplitude is as accurate as the orbit."""
+    sys = van_der_pol(1.0)
+    sol = solve_ivp(
+        lambda s, x: sys.f(x, sys.params),
+        (0, 100),
+        [2.0, 0.0],
+        rtol=1e-10,
+        atol=1e-12,
+        dense_output=True,
+    )
+    tt = np.linspace(80, 100, 40001)
+    xs = sol.sol(tt)
+    up = np.flatnonzero((xs[1, :-1] < 0) & (xs[1, 1:] >= 0))
+    t = np.linspace(tt[up[-2]], tt[up[-1]], 300)
+    X = sol.sol(t).T
+    grid = np.linspace(0.0, 1.0, 20001)
+
+    def single(ntst, ncol):
+        lc = cont.cycles(sys, (t, X), "mu", (0.5, 1.5), ntst=ntst, ncol=ncol, adapt=0, max_points=1)
+        orb = lc._orbits[0]
+        return (
+            lc.points.period.iloc[0],
+            lc.points.max_x.iloc[0],
+            orb.col.evaluate(orb.U, orb.tau, grid),
+        )
+
+    T_ref, A_ref, U_ref = single(240, 6)
+    for m in (2, 3):
+        res = [single(N, m) for N in (20, 40, 80, 160)]
+        # Period: N = 20..80 (at 160 it reaches the 1e-10 floor); orbit: N = 40..160.
+        eT = np.array([abs(r[0] - T_ref) for r in res[:3]])
+        eA = np.array([abs(r[1] - A_ref) for r in res[1:]])
+        eU = np.array([np.max(np.abs(r[2] - U_ref)) for r in res[1:]])
+        order_T = np.log2(eT[:-1] / eT[1:])
+        order_U = np.log2(eU[:-1] / eU[1:])
+        assert np.all(np.abs(order_T - 2 * m) < 0.5), (m, order_T)
+        assert np.all(np.abs(order_U - (m + 1)) < 0.6), (m, order_U)
+        assert np.all(eA <= eU * 1.001 + 1e-12), (m, eA, eU)
+
+
+def test_closed_branch_between_two_hopf_points():
+    def f(x, p):
+        g = 1 - p["mu"] ** 2 - (x[0] ** 2 + x[1] ** 2)
+        return np.array([g * x[0] - x[1], g * x[1] + x[0]])
+
+    sys = cont.ODE(f, {"mu": -2.0})
+    eq = cont.equilibria(sys, [0.0, 0.0], "mu", (-2, 2))
+    h1, h2 = eq.of_kind("H")
+    assert abs(h1.params["mu"] + 1) < 1e-10 and abs(h2.params["mu"] - 1) < 1e-10
+    lc = cont.cycles(sys, h1, "mu", (-2, 2))
+    df = lc.points
+    assert np.max(np.abs(df.max_x0**2 - (1 - df.mu**2))) < 1e-10
+    assert "Hopf point near mu = 1.0000" in lc.stop_reason or "mu = 0.9999" in lc.stop_reason
+    assert df.mu.max() > 0.99 and not lc.special
+
+
+def test_stiff_contact_patch_mass():
+    """A slow Hopf oscillator driving a 0.01 kg mass on a 1e5 N/m spring (slaved)."""
+    m, k, c, w = 0.01, 1e5, 20.0, 2.0
+
+    def f(x, p):
+        r2 = x[0] ** 2 + x[1] ** 2
+        mu = p["mu"]
+        return np.array(
+            [
+                mu * x[0] - w * x[1] - x[0] * r2,
+                w * x[0] + mu * x[1] - x[1] * r2,
+                x[3],
+                (k * (x[0] - x[2]) - c * x[3]) / m,
+            ]
+        )
+
+    sys = cont.ODE(f, {"mu": -0.1}, states=["x", "y", "q", "qd"])
+    eq = cont.equilibria(sys, [0.0] * 4, "mu", (-0.1, 0.5))
+    (h,) = eq.of_kind("H")
+    assert abs(h.params["mu"]) < 1e-10 and abs(h.data["omega"] - w) < 1e-10
+    lc = cont.cycles(sys, h, "mu", (-0.1, 0.5))
+    df = lc.points.iloc[1:]
+    r = np.sqrt(df.mu)
+    H = k / abs(k - m * w**2 + 1j * c * w)
+    assert np.max(np.abs(df.period - np.pi)) < 1e-10
+    assert np.max(np.abs(df.max_q - r * H)) < 1e-9
+    assert (lc.points.trivial_multiplier_error < 1e-6).all()
+    assert df.stable.all()
+
+
+def test_amplitude_grows_hundredfold_on_nearly_vertical_branch():
+    """l1 tiny: r = 100 sqrt(mu); the branch is almost vertical in mu (zeta -> 0)."""
+    a = -1e-4
+    sys = hopf_normal_form(a, 0.0, 1.0)
+    sys.params["mu"] = -1e-4
+    eq = cont.equilibria(sys, [0.0, 0.0], "mu", (-1e-4, 1e-4))
+    (h,) = eq.of_kind("H")
+    lc = cont.cycles(sys, h, "mu", (-1e-4, 1e-4), amplitude=1e-3, max_points=400)
+    df = lc.points.iloc[1:]
+    assert lc.stop_reason.startswith("reached the bound mu = 0.0001")
+    assert df.max_x.iloc[-1] / df.max_x.iloc[0] > 100
+    assert np.max(np.abs(df.max_x**2 * -a - df.mu)) < 1e-12
+    assert abs(df.max_x.iloc[-1] - 1.0) < 1e-9
+
+
+def test_cycle_errors():
+    sys = van_der_pol(0.5)
+    with pytest.raises(cont.ContinuationError, match="shape"):
+        cont.cycles(sys, (np.linspace(0, 6, 20), np.zeros((20, 3))), "mu", (0, 1))
+    with pytest.raises(cont.ContinuationError, match="not close to a periodic orbit|collapsed"):
+        t = np.linspace(0, 6, 20)
+        cont.cycles(sys, (t, np.column_stack([t, t])), "mu", (0, 1))
+    eq = cont.equilibria(sys, [0.0, 0.0], "mu", (0.0, 1.0), detect=False)
+    with pytest.raises(cont.ContinuationError, match="no orbit|Hopf"):
+        cont.cycles(sys, cont.SpecialPoint("LP", dict(sys.params), np.zeros(2)), "mu", (0, 1))
+    assert len(eq.points) > 3
