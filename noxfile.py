@@ -39,13 +39,7 @@ def tests(session: nox.Session) -> None:
     session.install(*PINS, ".[test,notebooks]")
     # the installed wheel (not the checkout) carries its data files
     with session.chdir(session.create_tmp()):
-        session.run(
-            "python",
-            "-c",
-            "import shimmylib; p = shimmylib.load_parameters(); "
-            "assert '_data' in str(shimmylib.parameters.data_dir()), shimmylib.parameters.data_dir(); "
-            "print('installed shimmylib', shimmylib.__version__, 'with', len(p), 'parameters')",
-        )
+        session.run("python", str(ROOT / "tools" / "check_install.py"))
     session.run("pytest", "-n", "2", *(session.posargs or ["tests"]))
 
 
