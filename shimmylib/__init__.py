@@ -20,6 +20,7 @@ from .tyres.magic_formula import (
     pneumatic_trail,
     turn_slip_factors,
 )
+from .tyres.string import string_transfer
 from .tyres.tir import TirError, read_tir
 
 __version__ = "0.1.0"
@@ -35,6 +36,7 @@ __all__ = [
     "magic_formula",
     "pneumatic_trail",
     "read_tir",
+    "string_transfer",
     "turn_slip_factors",
     "units",
 ]
