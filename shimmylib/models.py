@@ -1,0 +1,478 @@
+"""Entry points of the nonlinear models of chapter 4: the trailing wheel and the tyre alone.
+
+:func:`trailing_wheel` couples a tyre model of Table 4.1 (``"m"``, ``"mc"``,
+``"mct"``, ``"mctr"``) to the trailing wheel suspension (Figs. 2.9 and 4.7)
+and returns a :class:`shimmylib.continuation.ODE` with exact Jacobians in the
+states and in every parameter. :func:`tyre_only` returns the same tyre driven
+by a prescribed wheel-centre motion (the tyre-only protocol of
+:mod:`shimmylib.tyres.protocol`).
+
+The equations are derived symbolically (:mod:`shimmylib.symbolic.nonlinear`)
+and generated into numpy code once (:mod:`shimmylib.symbolic.codegen`, cached
+on disk). Here the pieces are combined numerically: the Magic Formula
+``T = MF(S(x))``, the mass matrix solve ``q'' = M^-1 F``, and the chain rule
+through both.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from .continuation.ode import ODE
+from .parameters import ParameterError, load_parameters
+from .symbolic.damping import StructureError
+from .symbolic.nonlinear import TYRE_MODELS
+from .symbolic.numeric import load_numeric
+from .tyres.protocol import INPUT_NAMES
+
+__all__ = [
+    "TYRE_MODELS",
+    "ModelError",
+    "TrailingWheel",
+    "TyreOnly",
+    "trailing_wheel",
+    "tyre_only",
+]
+
+ZETA7_FORMS = ("atan", "acos")
+
+
+class ModelError(ValueError):
+    """Bad model name or option."""
+
+
+def _check_tyre(tyre: str) -> str:
+    if tyre not in TYRE_MODELS:
+        raise ModelError(
+            f"unknown tyre model {tyre!r}; valid models (Table 4.1): {', '.join(TYRE_MODELS)}"
+        )
+    return tyre
+
+
+def _check_zeta7(zeta7: str) -> str:
+    if zeta7 not in ZETA7_FORMS:
+        raise ModelError(f"zeta7 must be one of {ZETA7_FORMS}, not {zeta7!r}")
+    return zeta7
+
+
+#: the checks every parameter set must pass: (expression, names, reason)
+_POSITIVE = {
+    "V": "the forward velocity must be positive",
+    "F_z": "the vertical force must be positive",
+    "sigma_mf": "the relaxation length must be positive",
+    "sigma_c": "the contact patch relaxation length must be positive",
+    "m_c": "the contact patch mass must be positive (its equation is divided by it)",
+    "m_b": "the belt mass must be positive",
+    "I_bx": "the belt camber inertia must be positive",
+    "I_bz": "the belt yaw inertia must be positive",
+    "I_cz": "the contact patch yaw inertia must be positive",
+    "R_e": "the effective rolling radius must be positive",
+    "k_bpsi": "the belt yaw stiffness must be positive (static correction, eq. 4.10)",
+    "k_cpsi": "the contact patch yaw stiffness must be positive (eq. 4.10)",
+}
+
+
+class _Numeric:
+    """Shared numerics of the generated models: parameter vector, MF chain rule."""
+
+    def __init__(self, mod, params: Mapping[str, float] | None):
+        self._mod = mod
+        self.param_names: list[str] = list(mod.PARAMS)
+        base = load_parameters() if params is None else params
+        missing = [n for n in self.param_names if n not in base]
+        if missing:
+            raise ParameterError(f"parameters missing for model {mod.NAME}: {', '.join(missing)}")
+        self._index = {n: i for i, n in enumerate(self.param_names)}
+        self.nq, self.nz, self.ns = mod.NQ, mod.NZ, mod.NS
+        self.default_params: dict[str, float] = {n: float(base[n]) for n in self.param_names}
+
+    def pvec(self, p: Mapping[str, float] | None) -> np.ndarray:
+        p = self.default_params if p is None else p
+        try:
+            P = np.array([p[n] for n in self.param_names], dtype=float)
+        except KeyError as exc:
+            raise ParameterError(
+                f"parameter {exc.args[0]!r} missing; the model {self._mod.NAME} reads "
+                f"{', '.join(self.param_names)}"
+            ) from None
+        self.validate(P)
+        return P
+
+    def validate(self, P: np.ndarray) -> None:
+        ix = self._index
+        for name, why in _POSITIVE.items():
+            if name in ix and not P[ix[name]] > 0:
+                raise ParameterError(f"{name} = {P[ix[name]]:g}: {why}")
+        checks = [
+            (("m_w", "m_c"), "m_w - m_c", "the rim mass m_w - m_c must be positive"),
+            (("m_w", "m_b", "m_c"), "m_w - m_b - m_c", "the rim mass of the rigid ring"),
+            (("I_wz", "I_bz", "I_cz"), "I_wz - I_bz - I_cz", "the rim yaw inertia of the ring"),
+        ]
+        for names, expr, why in checks:
+            if all(n in ix for n in names) and (self._mod.TYRE == "mctr" or len(names) == 2):
+                v = P[ix[names[0]]] - sum(P[ix[n]] for n in names[1:])
+                if not v > 0:
+                    raise ParameterError(f"{expr} = {v:g}: {why} must be positive")
+        if "zeta_s" in ix:
+            z = P[ix["zeta_s"]]
+            if not 0 <= z < 1:
+                raise ParameterError(f"zeta_s = {z:g}: a damping ratio must lie in [0, 1)")
+            if z > 0:
+                ML, KL = self._mod.struct_val(None, P)
+                for A, what in ((ML, "mass"), (KL, "stiffness")):
+                    A = np.atleast_2d(A)
+                    ok = A[0, 0] > 0 and (A.shape[0] == 1 or np.linalg.det(A) > 0)
+                    if not ok:
+                        raise StructureError(
+                            f"the {what} matrix of the linearised structure is not positive "
+                            f"definite ({A.tolist()}) at "
+                            + ", ".join(f"{n} = {P[ix[n]]:g}" for n in ("e", "k_psi", "k_y")
+                                        if n in ix)
+                            + ": the modal structural damping of eqs. 4.16-4.19 is undefined"
+                        )  # fmt: skip
+
+    def tyre(self, X: np.ndarray, P: np.ndarray, grad: bool):
+        """T = MF(S(X)) and, with grad, dT/dX and dT/dP."""
+        mod = self._mod
+        if not grad:
+            S = mod.slips_val(X, P)[0]
+            return mod.mf_val(S, P)[0]
+        S, S_X, S_P = mod.slips_jac(X, P)
+        T, G = mod.mf_grad(S, P)
+        ns = self.ns
+        G_S, G_P = G[:, :ns], G[:, ns:]
+        T_X = np.einsum("ij...,jk...->ik...", G_S, S_X)
+        T_P = G_P + np.einsum("ij...,jk...->ik...", G_S, S_P)
+        return T, T_X, T_P
+
+
+def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve M y = b with M (n, n, *batch) and b (n, *batch) or (n, k, *batch)."""
+    if M.ndim == 2:
+        return np.linalg.solve(M, b)
+    Mb = np.moveaxis(M, (0, 1), (-2, -1))
+    if b.ndim == M.ndim - 1:
+        bb = np.moveaxis(b, 0, -1)[..., None]
+        return np.moveaxis(np.linalg.solve(Mb, bb)[..., 0], -1, 0)
+    bb = np.moveaxis(b, (0, 1), (-2, -1))
+    return np.moveaxis(np.linalg.solve(Mb, bb), (-2, -1), (0, 1))
+
+
+class TrailingWheel(ODE):
+    """The trailing wheel with a nonlinear tyre model, as a continuation problem.
+
+    Built by :func:`trailing_wheel`. States ``x = q + dq/dt + z`` with
+    coordinates ``q`` (``psi``, ``y_s`` with lateral flexibility, then the tyre
+    coordinates), their velocities (``d`` + name) and the first-order tyre
+    states ``z``. ``x = 0`` is the straight-running equilibrium for every
+    parameter value.
+
+    Attributes
+    ----------
+    tyre : str
+    lateral : bool
+    zeta7 : str
+    params : dict
+        Every parameter of the model by its data/ name (SI); never D_s.
+    states : list of str
+    output_names : list of str
+        Names accepted by :meth:`outputs`.
+    generated : bool
+        Whether this construction generated the code (cold cache).
+    """
+
+    def __init__(self, tyre: str, lateral: bool, params, zeta7: str = "atan"):
+        mod, generated = load_numeric("trailing", tyre, lateral, zeta7)
+        self._num = _Numeric(mod, params)
+        self._mod = mod
+        self.tyre, self.lateral, self.zeta7 = tyre, lateral, zeta7
+        self.generated = generated
+        super().__init__(params=self._num.default_params, states=list(mod.STATES))
+        self._num.pvec(self.params)  # refuse a bad baseline now
+
+    @property
+    def equilibrium(self) -> np.ndarray:
+        """The trivial equilibrium x = 0 (straight running)."""
+        return np.zeros(len(self.states))
+
+    def _P(self, p):
+        return self._num.pvec(self.params if p is None else p)
+
+    # -- evaluation -----------------------------------------------------------
+    def _rhs(self, X: np.ndarray, P: np.ndarray) -> np.ndarray:
+        num, mod = self._num, self._mod
+        nq = num.nq
+        T = num.tyre(X, P, grad=False)
+        M, F = mod.dyn_val(np.concatenate([X, T]), P)
+        qdd = _solve(M, F[:nq])
+        return np.concatenate([X[nq : 2 * nq], qdd, F[nq:]])
+
+    def _jacs(self, X: np.ndarray, P: np.ndarray):
+        num, mod = self._num, self._mod
+        nq, nx = num.nq, X.shape[0]
+        T, T_X, T_P = num.tyre(X, P, grad=True)
+        M, F, M_X, M_P, F_XT, F_P = mod.dyn_jac(np.concatenate([X, T]), P)
+        batch = X.shape[1:]
+        F_T = F_XT[:, nx:]
+        F_X = F_XT[:, :nx] + np.einsum("ij...,jk...->ik...", F_T, T_X)
+        F_Pt = F_P + np.einsum("ij...,jk...->ik...", F_T, T_P)
+        qdd = _solve(M, F[:nq])
+        M_X = M_X.reshape((nq, nq, nx) + batch)
+        M_P = M_P.reshape((nq, nq, -1) + batch)
+        rX = F_X[:nq] - np.einsum("ijk...,j...->ik...", M_X, qdd)
+        rP = F_Pt[:nq] - np.einsum("ijk...,j...->ik...", M_P, qdd)
+        J = np.zeros((nx, nx) + batch)
+        J[:nq, nq : 2 * nq] = np.eye(nq).reshape((nq, nq) + (1,) * len(batch))
+        J[nq : 2 * nq] = _solve(M, rX)
+        J[2 * nq :] = F_X[nq:]
+        JP = np.zeros((nx, F_P.shape[1]) + batch)
+        JP[nq : 2 * nq] = _solve(M, rP)
+        JP[2 * nq :] = F_Pt[nq:]
+        return J, JP
+
+    def f(self, x, p=None) -> np.ndarray:
+        """dx/dt at one state ``x`` (n,)."""
+        return self._rhs(np.asarray(x, dtype=float), self._P(p))
+
+    def f_batch(self, X, p=None) -> np.ndarray:
+        """dx/dt at many states: ``X`` (n, m) -> (n, m)."""
+        return self._rhs(np.asarray(X, dtype=float), self._P(p))
+
+    def jac(self, x, p=None) -> np.ndarray:
+        """Exact state Jacobian (n, n)."""
+        return self._jacs(np.asarray(x, dtype=float), self._P(p))[0]
+
+    def jac_batch(self, X, p=None) -> np.ndarray:
+        """State Jacobians at many states: (n, m) -> (m, n, n)."""
+        J = self._jacs(np.asarray(X, dtype=float), self._P(p))[0]
+        return np.moveaxis(J, -1, 0)
+
+    def jac_p(self, x, p, name: str) -> np.ndarray:
+        """Exact derivative of f in parameter ``name`` (n,), through D_s and the MF."""
+        self.check_param(name)
+        JP = self._jacs(np.asarray(x, dtype=float), self._P(p))[1]
+        return JP[:, self._num._index[name]]
+
+    def jac_p_batch(self, X, p, name: str) -> np.ndarray:
+        """Parameter derivatives at many states: (n, m) -> (n, m)."""
+        self.check_param(name)
+        JP = self._jacs(np.asarray(X, dtype=float), self._P(p))[1]
+        return JP[:, self._num._index[name]]
+
+    def jac_params(self, x, p=None) -> np.ndarray:
+        """df/dp for every parameter at once: (n, n_params), columns as ``self.params``."""
+        return self._jacs(np.asarray(x, dtype=float), self._P(p))[1]
+
+    # -- structure and outputs ------------------------------------------------------
+    def structure(self, p=None) -> dict[str, np.ndarray]:
+        """Linearised structure ``M_L``, ``K_L`` and its damping ``D_s`` (eqs. 4.16-4.19)."""
+        from .symbolic.damping import structural_damping_modal
+
+        P = self._P(p)
+        ML, KL = self._mod.struct_val(None, P)
+        zeta = P[self._num._index["zeta_s"]]
+        return {"M_L": ML, "K_L": KL, "D_s": structural_damping_modal(ML, KL, zeta)}
+
+    output_names = ["Fy", "Mz", "alpha", "phi", "phi_F", "phi_M", "alpha_t"]
+
+    def outputs(self, x, p=None) -> dict[str, np.ndarray]:
+        """Named outputs for plotting, at one state or many (columns).
+
+        ``Fy`` (N), ``Mz`` (N m) at the contact patch; Magic Formula slips
+        ``alpha`` (deg), ``phi_F``, ``phi_M`` (rad/m), ``alpha_t`` (deg);
+        every coordinate in degrees (angles, ``*_deg``) or millimetres
+        (displacements, ``*_mm``).
+        """
+        X = np.asarray(x, dtype=float)
+        P = self._P(p)
+        return _named_outputs(self._mod, X, P, self.states)
+
+
+def _named_outputs(mod, X, P, states) -> dict[str, np.ndarray]:
+    S = mod.slips_val(X, P)[0]
+    T = mod.mf_val(S, P)[0]
+    out = {"Fy": T[0], "Mz": T[1]}
+    if mod.MF_VARIANT == "side":
+        out["alpha"] = np.degrees(S[0])
+        out["alpha_t"] = np.degrees(S[1])
+    else:
+        out["alpha"] = np.degrees(S[0])
+        out["phi_F"] = S[1]
+        out["alpha_t"] = np.degrees(S[2])
+        out["phi_M"] = S[3]
+    for i, name in enumerate(states):
+        base = name.lstrip("d")
+        is_angle = base.startswith(("psi", "gamma", "alpha"))
+        if name.startswith("phi"):
+            out[name] = X[i]
+        elif is_angle:
+            out[name + "_deg"] = np.degrees(X[i])
+        else:
+            out[name + "_mm"] = 1e3 * X[i]
+    return out
+
+
+def trailing_wheel(
+    tyre: str, lateral: bool = False, params: Mapping[str, float] | None = None, *,
+    zeta7: str = "atan",
+) -> TrailingWheel:  # fmt: skip
+    """The trailing wheel suspension with a nonlinear tyre model (chapter 4).
+
+    Parameters
+    ----------
+    tyre : {"m", "mc", "mct", "mctr"}
+        Tyre model of Table 4.1.
+    lateral : bool, optional
+        Include the lateral flexibility of the hinge (Fig. 4.7); default yaw only.
+    params : mapping, optional
+        Parameter values in SI by data/ name; default :func:`load_parameters`.
+        Extra names are ignored.
+    zeta7 : {"atan", "acos"}, keyword-only
+        Form of the Magic Formula's zeta_7 (Appendix I as printed, or MF 6.1).
+
+    Returns
+    -------
+    TrailingWheel
+        A :class:`shimmylib.continuation.ODE` with ``f``, ``jac``, ``jac_p``,
+        batched variants, ``params``, ``states``, ``outputs`` and
+        ``equilibrium``.
+
+    Raises
+    ------
+    ModelError
+        Unknown model name (the message lists the valid ones).
+    ParameterError, StructureError
+        Non-physical parameters, or a linearised structure that is not
+        positive definite (structural damping undefined).
+    """
+    return TrailingWheel(_check_tyre(tyre), bool(lateral), params, _check_zeta7(zeta7))
+
+
+class TyreOnly:
+    """A tyre model driven by a prescribed wheel-centre motion (tyre-only protocol).
+
+    ``u = [y_w, dy_w, ddy_w, psi, dpsi, ddpsi]``; :meth:`forces` returns the
+    lateral force and yaw moment the tyre exerts on the wheel, as generalised
+    forces conjugate to the inertial ``y_w`` and to ``psi`` (so the work done
+    on the wheel is ``integral(Fy dy_w + Mz dpsi)``, eq. 3.5). :meth:`outputs`
+    gives the force and moment at the contact patch and the slips.
+    """
+
+    def __init__(self, tyre: str, params, zeta7: str = "atan"):
+        mod, generated = load_numeric("tyre", tyre, False, zeta7)
+        self._mod = mod
+        self._num = _Numeric(mod, params)
+        self.name = tyre
+        self.zeta7 = zeta7
+        self.generated = generated
+        self.states: list[str] = list(mod.STATES)
+        self.params: dict[str, float] = dict(self._num.default_params)
+        self._num.pvec(self.params)
+
+    def _P(self, p):
+        return self._num.pvec(self.params if p is None else p)
+
+    @staticmethod
+    def _xu(x, u):
+        x = np.asarray(x, dtype=float)
+        u = np.asarray(u, dtype=float)
+        if u.shape[0] != len(INPUT_NAMES):
+            raise ValueError(f"u must have {len(INPUT_NAMES)} rows {INPUT_NAMES}, got {u.shape}")
+        batch = np.broadcast_shapes(x.shape[1:], u.shape[1:])
+        x = np.broadcast_to(x, x.shape[:1] + batch)
+        u = np.broadcast_to(u, u.shape[:1] + batch)
+        return np.concatenate([x, u]), batch
+
+    def _eval(self, x, u, p):
+        num, mod = self._num, self._mod
+        P = self._P(p)
+        X, _ = self._xu(x, u)
+        nq = num.nq
+        T = num.tyre(X, P, grad=False)
+        XT = np.concatenate([X, T])
+        M, F = mod.dyn_val(XT, P)
+        qdd = _solve(M, F[:nq]) if nq else F[:0]
+        xdot = np.concatenate([X[nq : 2 * nq], qdd, F[nq:]])
+        A, B = mod.axle_val(XT, P)
+        load = B - (np.einsum("ij...,j...->i...", A, qdd) if nq else 0.0)
+        return xdot, load, T
+
+    def rhs(self, x, u, p=None) -> np.ndarray:
+        """dx/dt of the tyre states for wheel-centre input ``u``."""
+        return self._eval(x, u, p)[0]
+
+    def forces(self, x, u, p=None) -> tuple[np.ndarray, np.ndarray]:
+        """``(Fy, Mz)`` on the wheel at its centre (N, N m), generalised forces."""
+        load = self._eval(x, u, p)[1]
+        return load[0], load[1]
+
+    def outputs(self, x, u, p=None) -> dict[str, np.ndarray]:
+        """Contact patch force ``Fyc``, moment ``Mzc``, slips and states in deg/mm."""
+        P = self._P(p)
+        X, _ = self._xu(x, u)
+        xdot, load, T = self._eval(x, u, p)
+        out = _named_outputs(self._mod, X, P, self.states)
+        out["Fyc"], out["Mzc"] = out.pop("Fy"), out.pop("Mz")
+        out["Fy"], out["Mz"] = load[0], load[1]
+        return out
+
+    def jacobians(self, x, u, p=None):
+        """Exact ``(A, B, C, D)``: d(xdot)/dx, d(xdot)/du, d(load)/dx, d(load)/du."""
+        num, mod = self._num, self._mod
+        P = self._P(p)
+        X, batch = self._xu(x, u)
+        nq, nx = num.nq, len(self.states)
+        T, T_X, _ = num.tyre(X, P, grad=True)
+        XT = np.concatenate([X, T])
+        M, F, M_X, _M_P, F_XT, _F_P = mod.dyn_jac(XT, P)
+        nX = X.shape[0]
+        F_X = F_XT[:, :nX] + np.einsum("ij...,jk...->ik...", F_XT[:, nX:], T_X)
+        Jfull = np.zeros((nx, nX) + batch)
+        if nq:
+            qdd = _solve(M, F[:nq])
+            M_X = M_X.reshape((nq, nq, nX) + batch)
+            rX = F_X[:nq] - np.einsum("ijk...,j...->ik...", M_X, qdd)
+            dqdd = _solve(M, rX)
+            Jfull[:nq, nq : 2 * nq] = np.eye(nq).reshape((nq, nq) + (1,) * len(batch))
+            Jfull[nq : 2 * nq] = dqdd
+        Jfull[2 * nq :] = F_X[nq:]
+        A_, B_, A_X, B_XT = mod.axle_jac(XT, P)
+        L_X = B_XT[:, :nX] + np.einsum("ij...,jk...->ik...", B_XT[:, nX:], T_X)
+        if nq:
+            A_X = A_X.reshape((2, nq, nX) + batch)
+            L_X = L_X - np.einsum("ijk...,j...->ik...", A_X, qdd)
+            L_X = L_X - np.einsum("ij...,jk...->ik...", A_, dqdd)
+        return Jfull[:, :nx], Jfull[:, nx:], L_X[:, :nx], L_X[:, nx:]
+
+    def state_space(self, p=None):
+        """Linearisation at rest (x = 0, u = 0): ``(A, B, C, D)`` for frequency responses.
+
+        ``xdot = A x + B u``, ``(Fy, Mz) = C x + D u`` with ``u`` of
+        :data:`shimmylib.tyres.protocol.INPUT_NAMES`.
+        """
+        return self.jacobians(np.zeros(len(self.states)), np.zeros(len(INPUT_NAMES)), p)
+
+    def __repr__(self) -> str:
+        return f"TyreOnly({self.name!r}, states={self.states})"
+
+
+def tyre_only(
+    tyre: str, params: Mapping[str, float] | None = None, *, zeta7: str = "atan"
+) -> TyreOnly:
+    """A tyre model of Table 4.1 driven by prescribed wheel-centre motion.
+
+    Parameters
+    ----------
+    tyre : {"m", "mc", "mct", "mctr"}
+    params : mapping, optional
+        SI parameters by data/ name; default :func:`load_parameters`.
+    zeta7 : {"atan", "acos"}, keyword-only
+
+    Returns
+    -------
+    TyreOnly
+        Implements :class:`shimmylib.tyres.protocol.TyreOnlyModel`.
+    """
+    return TyreOnly(_check_tyre(tyre), params, _check_zeta7(zeta7))

@@ -1,0 +1,198 @@
+"""Compile a :class:`~.nonlinear.SymbolicModel` into generated numpy functions.
+
+The generated module (cached on disk, see :mod:`.codegen`) holds, for states
+``X`` (plus the prescribed inputs of a tyre-only model) and parameters ``P``:
+
+``slips_val``/``slips_jac``
+    Magic Formula inputs ``S(X, P)`` and their derivatives.
+``mf_val``/``mf_grad``
+    The Magic Formula ``T = (Fyc, Mzc)`` of :mod:`shimmylib.tyres.magic_formula`
+    as a function of ``S`` and ``P``, and its gradient with respect to both,
+    differentiated once through its own expression graph.
+``dyn_val``/``dyn_jac``
+    Mass matrix ``M(X, P)`` and forcing ``F(X, T, P)`` (mechanical rows
+    followed by the first-order tyre equations), with derivatives.
+``axle_val``/``axle_jac`` (tyre-only models)
+    ``A(X, P)`` and ``B(X, T, P)`` with the wheel load ``B - A q''``.
+``struct_val``
+    The linearised structure ``M_L, K_L`` (trailing wheel).
+
+The chain rule is applied numerically in :mod:`shimmylib.models`.
+"""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+from types import ModuleType
+
+import sympy as sp
+
+from ..tyres import magic_formula as _mf
+from . import codegen, damping, nonlinear
+from .codegen import dense_program, render_function, reverse_gradient
+from .nonlinear import T_FY, T_MZ, SymbolicModel, param
+
+__all__ = ["load_numeric", "model_key", "mf_symbolic"]
+
+_SOURCES = (nonlinear, damping, codegen, _mf)
+
+
+def model_key(kind: str, tyre: str, lateral: bool, zeta7: str) -> str:
+    """Hash of the model definition: its options and the source of every module it uses."""
+    parts = [f"{kind}|{tyre}|{lateral}|{zeta7}"]
+    for mod in _SOURCES + (inspect.getmodule(model_key),):
+        parts.append(Path(inspect.getfile(mod)).read_text(encoding="utf-8"))
+    return codegen.source_hash(parts)
+
+
+def _mf_backend_literal_zero():
+    """The sympy backend of the Magic Formula, with the zero turn slip branch
+    taken when the turn slip is the literal 0 (as the numeric backend does)."""
+    lib = _mf._sympy_backend()
+    lib.where_zero = lambda x, at_zero, other: at_zero if sp.sympify(x) == 0 else other
+    return lib
+
+
+def mf_symbolic(variant: str, slips: list[sp.Symbol], zeta7: str = "atan") -> tuple:
+    """``(Fy, Mz)`` of the Magic Formula as sympy expressions of the slip symbols.
+
+    ``variant="side"``: slips ``(alpha_F, alpha_t)`` with zero turn slip;
+    ``"turn"``: ``(alpha_F, phi_F, alpha_t, phi_M)``.
+    """
+    P = {n: param(n) for n in _mf.MF_PARAMETER_NAMES}
+    F_z = param("F_z")
+    if variant == "side":
+        aF, at = slips
+        pF = pM = sp.Integer(0)
+    else:
+        aF, pF, at, pM = slips
+    out = _mf._core(_mf_backend_literal_zero(), aF, pF, at, pM, F_z, P, zeta7, False, "Fy0")
+    return out["Fy"], out["Mz"]
+
+
+def _jacobian(vec: sp.Matrix, wrt: list[sp.Symbol]) -> sp.Matrix:
+    return vec.jacobian(wrt) if wrt else sp.zeros(vec.rows, 0)
+
+
+def _dense(name: str, X, P, arrays: dict, doc: str, prefix: str) -> str:
+    prog = dense_program(arrays, prefix=prefix)
+    return render_function(name, X, P, prog, doc=doc)
+
+
+def build_source(model: SymbolicModel, zeta7: str) -> str:
+    """Source text of the generated functions of ``model``."""
+    params = model.parameters()
+    X = model.states + list(model.inputs)
+    T = [T_FY, T_MZ]
+    XT = X + T
+    nq = len(model.q)
+    src: list[str] = []
+    meta = {
+        "NAME": model.name,
+        "TYRE": model.tyre,
+        "STATES": [s.name for s in model.states],
+        "INPUTS": [s.name for s in model.inputs],
+        "PARAMS": [s.name for s in params],
+        "NQ": nq,
+        "NZ": len(model.z),
+        "NS": model.slips.rows,
+        "MF_VARIANT": model.mf_variant,
+        "STRUCTURE": list(model.structure),
+        "ZETA7": zeta7,
+    }
+    src.append("\n".join(f"{k} = {v!r}" for k, v in meta.items()) + "\n\n")
+
+    # slips
+    S = model.slips
+    src.append(_dense("slips_val", X, params, {"S": list(S)}, "slip inputs S(X, P)", "s"))
+    src.append(
+        _dense(
+            "slips_jac", X, params,
+            {"S": list(S), "S_X": _jacobian(S, X), "S_P": _jacobian(S, params)},
+            "S, dS/dX, dS/dP", "sj",
+        )
+    )  # fmt: skip
+
+    # Magic Formula on its own
+    ssyms = [sp.Symbol(f"S_{i}", real=True) for i in range(S.rows)]
+    Fy, Mz = mf_symbolic(model.mf_variant, ssyms, zeta7)
+    src.append(_dense("mf_val", ssyms, params, {"T": [Fy, Mz]}, "(Fyc, Mzc) of S", "m"))
+    prog, (vals, gFy, gMz) = reverse_gradient([Fy, Mz], ssyms + params, prefix="mg")
+    ncol = len(ssyms) + len(params)
+    prog.outputs = {
+        "T": ((2,), {(0,): vals[0], (1,): vals[1]}),
+        "G": (
+            (2, ncol),
+            {
+                **{(0, j): g for j, g in enumerate(gFy) if g != 0},
+                **{(1, j): g for j, g in enumerate(gMz) if g != 0},
+            },
+        ),
+    }
+    src.append(render_function("mf_grad", ssyms, params, prog, doc="T and dT/d(S, P)"))
+
+    # dynamics
+    F = sp.Matrix.vstack(model.forcing, model.zdot)
+    M = model.mass
+    src.append(
+        _dense("dyn_val", XT, params, {"M": M, "F": list(F)}, "mass matrix and forcing", "d")
+    )
+    dM_X = sp.Matrix(nq * nq, len(X), lambda r, c: sp.diff(M[r // nq, r % nq], X[c]))
+    dM_P = sp.Matrix(nq * nq, len(params), lambda r, c: sp.diff(M[r // nq, r % nq], params[c]))
+    src.append(
+        _dense(
+            "dyn_jac", XT, params,
+            {"M": M, "F": list(F), "M_X": dM_X, "M_P": dM_P, "F_XT": _jacobian(F, XT),
+             "F_P": _jacobian(F, params)},
+            "M, F and derivatives (M_X, M_P flattened over the first two axes)", "dj",
+        )
+    )  # fmt: skip
+    if model.axle_mass is not None:
+        A, B = model.axle_mass, model.axle_forcing
+        src.append(
+            _dense("axle_val", XT, params, {"A": A, "B": list(B)}, "axle load B - A q''", "a")
+        )
+        dA_X = sp.Matrix(2 * nq, len(X), lambda r, c: sp.diff(A[r // nq, r % nq], X[c]))
+        src.append(
+            _dense(
+                "axle_jac", XT, params,
+                {"A": A, "B": list(B), "A_X": dA_X, "B_XT": _jacobian(B, XT)},
+                "axle load and derivatives", "aj",
+            )
+        )  # fmt: skip
+    if model.M_L is not None:
+        prog = dense_program({"M_L": model.M_L, "K_L": model.K_L}, prefix="st")
+        src.append(render_function("struct_val", [], params, prog, "M_L, K_L", batch_from=""))
+    return "\n\n".join(src)
+
+
+def load_numeric(kind: str, tyre: str, lateral: bool = False, zeta7: str = "atan"):
+    """The generated module of a model, from the cache or generated now.
+
+    Parameters
+    ----------
+    kind : {"trailing", "tyre"}
+    tyre : {"m", "mc", "mct", "mctr"}
+    lateral : bool
+        Trailing wheel with lateral flexibility.
+    zeta7 : {"atan", "acos"}
+        Form of the Magic Formula's zeta_7.
+
+    Returns
+    -------
+    (module, generated) : ModuleType and whether it was generated by this call.
+    """
+    key = model_key(kind, tyre, lateral, zeta7)
+    stem = f"{tyre}_{kind}" + ("_lat" if lateral else "") + f"_{zeta7}"
+
+    def build() -> str:
+        if kind == "trailing":
+            model = nonlinear.symbolic_trailing_wheel(tyre, lateral)
+        else:
+            model = nonlinear.symbolic_tyre_only(tyre)
+        return build_source(model, zeta7)
+
+    mod: ModuleType
+    mod, generated = codegen.load_module(stem, key, build)
+    return mod, generated
