@@ -6,10 +6,20 @@ folds of cycles (GH, BT, ZH, CP).  Built on numpy and scipy only.
 """
 
 from .branch import KINDS, Branch, SpecialPoint
+from .curves import cycle_fold_curve, fold_curve, hopf_curve
+from .cycles import cycles
 from .equilibria import equilibria
 from .ode import ODE, ContinuationError
 
-__all__ = ["ODE", "Branch", "SpecialPoint", "KINDS", "ContinuationError", "equilibria"]
-from .cycles import cycles  # noqa: E402
-
-__all__ += ["cycles"]
+__all__ = [
+    "ODE",
+    "Branch",
+    "SpecialPoint",
+    "KINDS",
+    "ContinuationError",
+    "equilibria",
+    "cycles",
+    "hopf_curve",
+    "fold_curve",
+    "cycle_fold_curve",
+]

@@ -87,6 +87,7 @@ class ODE:
         elif n is not None:
             self._states = [f"x{i}" for i in range(int(n))]
         self._cstep_x: bool | None = None
+        self._auto_batch: bool | None = None
         self._cstep_p: dict[str, bool] = {}
 
     # ------------------------------------------------------------------ structure
@@ -114,8 +115,31 @@ class ODE:
 
     @property
     def has_batch(self) -> bool:
-        """True when vectorised evaluation is supplied."""
-        return self._f_batch_user is not None or type(self).f_batch is not ODE.f_batch
+        """True when vectorised evaluation is supplied (or f was found to vectorise)."""
+        return (
+            self._f_batch_user is not None
+            or type(self).f_batch is not ODE.f_batch
+            or bool(self._auto_batch)
+        )
+
+    def _batch_ok(self, X: np.ndarray, p: Mapping[str, float]) -> bool:
+        """Whether f(X, p) with X (n, m) evaluates column by column (tested once)."""
+        if self._auto_batch is None:
+            self._auto_batch = False
+            try:
+                Y = np.column_stack([X[:, 0], X[:, 0] * (1 + 1e-3) + 1e-3, X[:, 0] * 0.5])
+                with np.errstate(all="ignore"), warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    out = np.asarray(self.f(Y, p))
+                    ref = np.stack([np.asarray(self.f(Y[:, i].copy(), p)) for i in range(3)], 1)
+                self._auto_batch = bool(
+                    out.shape == ref.shape
+                    and np.all(np.isfinite(out))
+                    and np.allclose(out, ref, rtol=1e-13, atol=1e-300)
+                )
+            except Exception:  # any failure just means: evaluate column by column
+                self._auto_batch = False
+        return self._auto_batch
 
     def check_param(self, name: str) -> None:
         """Raise a clear error if ``name`` is not a parameter."""
@@ -172,6 +196,8 @@ class ODE:
         p = self.params if p is None else p
         if self._f_batch_user is not None:
             return np.asarray(self._f_batch_user(X, p))
+        if type(self).f_batch is ODE.f_batch and self._batch_ok(X, p):
+            return np.asarray(self.f(X, p))
         return np.stack([self.f(X[:, i], p) for i in range(X.shape[1])], axis=1)
 
     def jac_batch(self, X: np.ndarray, p: Mapping[str, float] | None = None) -> np.ndarray:
@@ -179,7 +205,7 @@ class ODE:
         p = self.params if p is None else p
         if self._jac_batch_user is not None:
             return np.asarray(self._jac_batch_user(X, p), dtype=float)
-        if not self.has_jac and self.has_batch and self._complex_ok_x(X[:, 0], p):
+        if not self.has_jac and self._batchable(X, p) and self._complex_ok_x(X[:, 0], p):
             n, m = X.shape
             h = _CSTEP
             Xc = X[:, :, None] + 1j * h * np.eye(n)[:, None, :]
@@ -189,18 +215,23 @@ class ODE:
 
     def jac_p_batch(self, X: np.ndarray, p: Mapping[str, float], name: str) -> np.ndarray:
         """Parameter derivatives at many states: ``X`` (n, m) -> (n, m)."""
-        if not self.has_jac_p and self.has_batch and self._complex_ok_p(X[:, 0], p, name):
+        if not self.has_jac_p and self._batchable(X, p) and self._complex_ok_p(X[:, 0], p, name):
             q = dict(p)
             h = _CSTEP * max(1.0, abs(p[name]))
             q[name] = p[name] + 1j * h
             return np.asarray(self.f_batch(X.astype(complex), q)).imag / h
-        if not self.has_jac_p and self.has_batch:
+        if not self.has_jac_p and self._batchable(X, p):
             h = _EPS ** (1 / 3) * max(1.0, abs(p[name]))
             qp, qm = dict(p), dict(p)
             qp[name] += h
             qm[name] -= h
             return (self.f_batch(X, qp) - self.f_batch(X, qm)) / (2 * h)
         return np.stack([self.jac_p(X[:, i], p, name) for i in range(X.shape[1])], axis=1)
+
+    def _batchable(self, X: np.ndarray, p: Mapping[str, float]) -> bool:
+        if self._f_batch_user is not None or type(self).f_batch is not ODE.f_batch:
+            return True
+        return self._batch_ok(X, p)
 
     # ------------------------------------------------------------------ numerics
     def _complex_ok_x(self, x: np.ndarray, p: Mapping[str, float]) -> bool:
@@ -226,7 +257,7 @@ class ODE:
     def _numjac(self, x: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         n = x.size
         if self._complex_ok_x(x, p):
-            if self.has_batch:
+            if self._batchable(x[:, None], p):
                 Xc = x[:, None] + 1j * _CSTEP * np.eye(n)
                 return np.asarray(self.f_batch(Xc, p)).imag / _CSTEP
             J = np.empty((n, n))

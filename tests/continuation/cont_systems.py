@@ -53,20 +53,28 @@ def bautin(b2: float = 1.0) -> cont.ODE:
 
 
 def lorenz(rho: float = 10.0) -> cont.ODE:
-    s, b = 10.0, 8.0 / 3.0
+    """Lorenz; Hopf of C+- at rho = s (s + b + 3) / (s - b - 1), omega^2 = b (s + rho)."""
 
     def f(x, p):
+        s, b = p["sigma"], p["b"]
         return np.array(
             [s * (x[1] - x[0]), x[0] * (p["rho"] - x[2]) - x[1], x[0] * x[1] - b * x[2]]
         )
 
     def jac(x, p):
+        s, b = p["sigma"], p["b"]
         return np.array([[-s, s, 0.0], [p["rho"] - x[2], -1.0, -x[0]], [x[1], x[0], -b]])
 
     def jac_p(x, p, name):
-        return np.array([0.0, x[0], 0.0])
+        return {
+            "rho": np.array([0.0, x[0], 0.0]),
+            "sigma": np.array([x[1] - x[0], 0.0, 0.0]),
+            "b": np.array([0.0, 0.0, -x[2]]),
+        }[name]
 
-    return cont.ODE(f, {"rho": rho}, jac, jac_p, states=["x", "y", "z"])
+    return cont.ODE(
+        f, {"rho": rho, "sigma": 10.0, "b": 8.0 / 3.0}, jac, jac_p, states=["x", "y", "z"]
+    )
 
 
 def brusselator(A: float = 1.0, B: float = 1.5) -> cont.ODE:

@@ -1,0 +1,524 @@
+"""Two-parameter curves: Hopf points, folds (LP) and folds of cycles (LPC).
+
+Hopf and fold curves use the standard augmented systems (f = 0, J q = i w q, or
+J v = 0, with a linear normalisation), with Jacobians from analytic first
+derivatives and central differences of ``jac`` for the second-order blocks.  The
+LPC curve uses a minimally augmented collocation system: the bordered
+derivative [[D, b], [c^T, 0]] of the periodic problem in (U, T) gives a scalar g
+that vanishes at folds, with gradient -w^T (dD) v.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ._engine import Event, Factor, Options, Problem, Rec, _locate, both_ways, correct, tangent
+from ._systems import (
+    FoldSystem,
+    HopfSystem,
+    Params,
+    check_bounds,
+    check_options,
+    check_user_points,
+    first_lyapunov,
+    hopf_eigen,
+)
+from .branch import Branch, SpecialPoint
+from .collocation import Orbit
+from .cycles import CycleProblem, split_multipliers
+from .ode import ODE, ContinuationError
+
+__all__ = ["hopf_curve", "fold_curve", "cycle_fold_curve"]
+
+_DEFAULTS = dict(ds=0.01, ds_min=1e-9, ds_max=0.05, max_points=500)
+
+
+def _setup(sys: ODE, start: SpecialPoint, names, bounds, user_points, kind: str):
+    if not isinstance(start, SpecialPoint):
+        raise ContinuationError(f"start must be a SpecialPoint of kind {kind!r}")
+    if start.kind != kind:
+        raise ContinuationError(f"start must be a {kind!r} point, got {start.kind!r}")
+    names = tuple(names)
+    if len(names) != 2 or names[0] == names[1]:
+        raise ContinuationError("give two different parameter names, e.g. ('mu', 'nu')")
+    if not isinstance(bounds, Mapping):
+        raise ContinuationError("bounds must be a mapping name -> (lo, hi)")
+    base = dict(start.params)
+    for nm in names:
+        sys.check_param(nm)
+    bnds = check_bounds(sys, names, bounds, base)
+    ups = check_user_points(user_points, names)
+    return base, names, bnds, ups
+
+
+class _AugmentedCurve(Problem):
+    """Dense augmented system in z = [..., s1, s2] with the last two scaled parameters."""
+
+    def __init__(self, system, pm: Params, ups, weights: np.ndarray, opts: Options):
+        self.system = system
+        self.pm = pm
+        self.sys = pm.sys
+        self.n = self.sys.n
+        self.nvar = weights.size
+        self.weights = weights
+        self.opts = opts
+        i0 = self.nvar - 2
+        self.bounds = [
+            (i0 + k, pm.scaled(k, pm.lo[k]), pm.scaled(k, pm.hi[k]), nm)
+            for k, nm in enumerate(pm.names)
+        ]
+        self.user_points = [
+            (i0 + k, pm.scaled(k, v), nm) for k, nm in enumerate(pm.names) for v in ups.get(nm, [])
+        ]
+
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        return self.system.residual(y)
+
+    def factor(self, y: np.ndarray, row: np.ndarray) -> Factor:
+        return Factor(self.system.jacobian(y), row)
+
+    def param_value(self, idx: int, s: float) -> float:
+        return self.pm.value(idx - (self.nvar - 2), s)
+
+    def describe(self, y: np.ndarray) -> str:
+        s = y[-2:]
+        return ", ".join(
+            f"{k} = {self.pm.value(i, s[i]):.10g}" for i, k in enumerate(self.pm.names)
+        )
+
+
+class HopfCurveProblem(_AugmentedCurve):
+    def __init__(self, pm: Params, c: np.ndarray, ups, opts: Options):
+        n = pm.sys.n
+        w = np.concatenate([np.ones(n), np.zeros(2 * n + 1), np.ones(2)])
+        super().__init__(HopfSystem(pm, c), pm, ups, w, opts)
+        self.events = [
+            Event("GH", "l1", "l1"),
+            Event("ZH", "zh", "zh"),
+        ]
+
+    def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
+        x, qr, qi, w, s = self.system.split(y)
+        p = self.pm.values(s)
+        J = self.sys.jac(x, p)
+        lam = np.linalg.eigvals(J)
+        q = qr + 1j * qi
+        l1 = first_lyapunov(self.sys, x, p, abs(w), q)[0] if w > 0 else np.nan
+        crit = np.argsort(np.abs(lam - 1j * w))[0], np.argsort(np.abs(lam + 1j * w))[0]
+        others = np.delete(lam, list(set(crit)))
+        det = float(np.prod(others).real) if others.size else 1.0
+        res = float(np.max(np.abs(self.system.residual(y))))
+        return {
+            "tests": {"l1": l1, "zh": det, "bt": float(w)},
+            "eig": lam,
+            "stable": bool(others.size == 0 or np.max(others.real) < 0),
+            "residual": res,
+            "omega": float(w),
+            "l1": l1,
+        }
+
+    def set_reference(self, y: np.ndarray) -> None:
+        pass
+
+    def after_accept(self, rec: Rec, count: int) -> Rec:
+        # Re-anchor the eigenvector normalisation so it stays well conditioned.
+        x, qr, qi, w, s = self.system.split(rec.y)
+        q = qr + 1j * qi
+        self.system.c = q / np.vdot(q, q)
+        return rec
+
+    def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
+        if prev.data["omega"] > 0 >= new.data["omega"]:
+            bt = _locate(self, prev, new, "bt", self.opts)
+            if bt is not None:
+                bt.kind = "BT"
+                recs.append(bt)
+            return "reached a Bogdanov-Takens point (omega -> 0)"
+        return None
+
+
+class FoldCurveProblem(_AugmentedCurve):
+    def __init__(self, pm: Params, c: np.ndarray, ups, opts: Options):
+        n = pm.sys.n
+        w = np.concatenate([np.ones(n), np.zeros(n), np.ones(2)])
+        super().__init__(FoldSystem(pm, c), pm, ups, w, opts)
+        self.events = [
+            Event("CP", "cp", "cp"),
+            Event("BT", "bt", "bt"),
+            Event("ZH", "zh_count", "zh", mode="count"),
+        ]
+
+    def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
+        x, v, s = self.system.split(y)
+        p = self.pm.values(s)
+        J = self.sys.jac(x, p)
+        lam = np.linalg.eigvals(J)
+        U, S, Vh = np.linalg.svd(J)
+        wl = U[:, -1]
+        ref = prev.get("w") if prev else None
+        if ref is not None and wl @ ref < 0 or ref is None and wl @ v < 0:
+            wl = -wl
+        vn = v / np.linalg.norm(v)
+        h = 1e-5 * (1 + np.max(np.abs(x)))
+        Bvv = (self.sys.jac(x + h * vn, p) - self.sys.jac(x - h * vn, p)) @ vn / (2 * h)
+        k0 = int(np.argmin(np.abs(lam)))
+        others = np.delete(lam, k0)
+        upper = others[others.imag > 1e-8 * (1 + np.abs(others))]
+        res = float(np.max(np.abs(self.system.residual(y))))
+        return {
+            "tests": {
+                "cp": float(wl @ Bvv),
+                "bt": float(wl @ vn),
+                "zh_count": int(np.sum(upper.real > 0)),
+                "zh": float(np.prod(upper.real)) if upper.size else np.nan,
+            },
+            "eig": lam,
+            "stable": bool(others.size == 0 or np.max(others.real) < 0),
+            "residual": res,
+            "w": wl,
+            "a": float(0.5 * (wl @ Bvv) / (wl @ vn)) if abs(wl @ vn) > 1e-14 else np.nan,
+        }
+
+    def after_accept(self, rec: Rec, count: int) -> Rec:
+        x, v, s = self.system.split(rec.y)
+        self.system.c = v / (v @ v)
+        return rec
+
+
+def _curve_branch(sys, pm, recs, why, curve, extra_cols) -> Branch:
+    n = sys.n
+    rows, special, eigs = [], [], []
+    for i, r in enumerate(recs):
+        p = pm.values(r.y[-2:])
+        row = dict(p)
+        row.update(zip(sys.states, r.y[:n], strict=True))
+        for c in extra_cols:
+            row[c] = r.data[c]
+        row["stable"] = r.data["stable"]
+        row["residual"] = r.data["residual"]
+        row["special"] = r.kind
+        rows.append(row)
+        eigs.append(r.data["eig"])
+        if r.kind:
+            data = {c: r.data[c] for c in extra_cols}
+            data.update(residual=r.data["residual"], eigenvalues=r.data["eig"])
+            special.append(SpecialPoint(r.kind, dict(p), r.y[:n].copy(), data, i))
+    return Branch(curve, tuple(pm.names), pd.DataFrame(rows), special, why, eigs, states=sys.states)
+
+
+def _start_both(prob_factory, z0: np.ndarray, opts: Options, direction: str):
+    probe = prob_factory()
+    nv = probe.nvar
+    # Newton with the second parameter fixed (refines the start on the defining system).
+    e = np.zeros(nv)
+    e[-1] = 1.0
+    sol = correct(probe, z0, e, z0[-1], opts, maxit=30)
+    if sol is None:
+        raise ContinuationError(
+            "the start point does not satisfy the defining system (Newton failed)"
+        )
+    z = sol[0]
+    A = probe.system.jacobian(z)
+    _, _, Vh = np.linalg.svd(A)
+    t0 = Vh[-1]
+    t0 = t0 / np.sqrt(t0 @ (probe.weights * t0))
+    if t0[-1] < 0 or (t0[-1] == 0 and t0[-2] < 0):
+        t0 = -t0
+
+    def start_fn(prob) -> Rec:
+        return Rec(z, t0, {})
+
+    return both_ways(prob_factory, start_fn, opts, direction)
+
+
+def hopf_curve(
+    sys: ODE,
+    start: SpecialPoint,
+    names: Sequence[str],
+    bounds: Mapping[str, tuple[float, float]],
+    *,
+    direction: str = "both",
+    user_points: Mapping[str, Sequence[float]] | None = None,
+    **options: Any,
+) -> Branch:
+    """Continue a Hopf point in two parameters.
+
+    Parameters
+    ----------
+    sys : ODE
+    start : SpecialPoint
+        A Hopf point ("H") from :func:`equilibria`.
+    names : (str, str)
+        The two free parameters.
+    bounds : dict
+        ``{name: (lo, hi)}`` for both.
+    direction, user_points, **options
+        As for :func:`equilibria`; runs both ways by default.
+
+    Returns
+    -------
+    Branch
+        Columns ``omega`` and ``l1``; special points "GH" (l1 = 0), "ZH" (a real
+        eigenvalue crosses zero) and "BT" (omega -> 0, ends the curve).
+    """
+    opts = Options.from_kwargs(_DEFAULTS, options)
+    check_options(options)
+    base, names, bnds, ups = _setup(sys, start, names, bounds, user_points, "H")
+    pm = Params(sys, base, names, bnds)
+    x = sys.check_state(start.x, "the Hopf point's x")
+    if "q" in start.data:
+        q, w = np.asarray(start.data["q"]), float(start.data["omega"])
+    else:
+        he = hopf_eigen(sys.jac(x, base))
+        if he is None:
+            raise ContinuationError("the start point has no complex eigenvalue pair")
+        w, q = he
+    c = q / np.vdot(q, q)
+    z0 = np.concatenate([x, q.real, q.imag, [w], [0.0, 0.0]])
+
+    def make() -> HopfCurveProblem:
+        return HopfCurveProblem(pm, c, ups, opts)
+
+    recs, why, _ = _start_both(make, z0, opts, direction)
+    return _curve_branch(sys, pm, recs, why, "Hopf curve", ["omega", "l1"])
+
+
+def fold_curve(
+    sys: ODE,
+    start: SpecialPoint,
+    names: Sequence[str],
+    bounds: Mapping[str, tuple[float, float]],
+    *,
+    direction: str = "both",
+    user_points: Mapping[str, Sequence[float]] | None = None,
+    **options: Any,
+) -> Branch:
+    """Continue a fold (LP) of equilibria in two parameters.
+
+    Returns
+    -------
+    Branch
+        Column ``a`` (the fold's quadratic normal-form coefficient); special points
+        "CP" (cusp, a = 0), "BT" and "ZH".
+    """
+    opts = Options.from_kwargs(_DEFAULTS, options)
+    check_options(options)
+    base, names, bnds, ups = _setup(sys, start, names, bounds, user_points, "LP")
+    pm = Params(sys, base, names, bnds)
+    x = sys.check_state(start.x, "the fold point's x")
+    v = start.data.get("v")
+    if v is None:
+        _, _, Vh = np.linalg.svd(sys.jac(x, base))
+        v = Vh[-1]
+    v = np.asarray(v, dtype=float)
+    z0 = np.concatenate([x, v, [0.0, 0.0]])
+
+    def make() -> FoldCurveProblem:
+        return FoldCurveProblem(pm, v / (v @ v), ups, opts)
+
+    recs, why, _ = _start_both(make, z0, opts, direction)
+    return _curve_branch(sys, pm, recs, why, "fold curve", ["a"])
+
+
+# ---------------------------------------------------------------------- LPC curves
+class LPCCurveProblem(CycleProblem):
+    """Collocation in (U, T, s1, s2) plus g = 0 from the bordered (U, T) derivative."""
+
+    def __init__(self, sys, pm, ntst, ncol, tau, T0, ups, opts, bc):
+        super().__init__(sys, pm, ntst, ncol, tau, T0, ups, adapt=0)
+        self.nvar = self.col.nu + 3
+        self._set_weights()
+        self.events = []
+        self.opts = opts
+        self.b, self.c = bc
+
+    def _bordered(self, rows, cols, vals):
+        """LU of [[D, b], [c^T, 0]] with D the (U, T) block."""
+        nu = self.col.nu
+        r = np.concatenate(rows)
+        cc = np.concatenate(cols)
+        v = np.concatenate(vals)
+        keep = cc <= nu
+        m = nu + 2
+        r2 = np.concatenate([r[keep], np.arange(nu + 1), np.full(nu + 1, nu + 1)])
+        c2 = np.concatenate([cc[keep], np.full(nu + 1, nu + 1), np.arange(nu + 1)])
+        v2 = np.concatenate([v[keep], self.b, self.c])
+        return spla.splu(sp.csc_matrix((v2, (r2, c2)), shape=(m, m)))
+
+    def _g(self, y):
+        rows, cols, vals, blk = self._jac_parts(y)
+        lu = self._bordered(rows, cols, vals)
+        e = np.zeros(self.col.nu + 2)
+        e[-1] = 1.0
+        vg = lu.solve(e)
+        wg = lu.solve(e, trans="T")
+        return rows, cols, vals, vg[:-1], vg[-1], wg[:-1]
+
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        base = super().residual(y)
+        g = self._g(y)[4]
+        return np.append(base, g)
+
+    def _grad_g(self, y, v, w):
+        """-w^T (d/dy D) v, by central differences of jac along coordinate directions."""
+        col, n = self.col, self.n
+        U, T, s = self.unpack(y)
+        p = self.pm.values(s)
+        u, _ = col.at_collocation(U, self.tau)
+        X = u.reshape(-1, n).T
+        vU = v[: col.nu].reshape(col.nnodes, n)
+        vT = v[col.nu]
+        vc = np.einsum("ik,jkn->jin", col.Lc, vU[col.idx]).reshape(-1, n)  # (Nm, n)
+        wc = w[: col.ncoll].reshape(-1, n)  # collocation rows (Nm, n)
+        h = 1e-6 * (1 + np.max(np.abs(X)))
+        Jc = self.sys.jac_batch(X, p)
+        # gradient of sum w^T J(u) v over each u(c): H(u; v)^T w
+        gu = np.empty((X.shape[1], n))
+        for b in range(n):
+            Xp, Xm = X.copy(), X.copy()
+            Xp[b] += h
+            Xm[b] -= h
+            dJ = (self.sys.jac_batch(Xp, p) - self.sys.jac_batch(Xm, p)) / (2 * h)
+            gu[:, b] = np.einsum("ma,mab,mb->m", wc, dJ, vc)
+        Jtw = np.einsum("ma,mab->mb", wc, Jc)
+        G = -T * gu - self.T0 * vT * Jtw  # d/du(c) of w^T (Dv) (collocation rows)
+        G = G.reshape(col.N, col.m, n)
+        gU = np.zeros((col.nnodes, n))
+        np.add.at(gU, col.idx, np.einsum("ik,jin->jkn", col.Lc, G))
+        gT = -self.T0 * np.sum(Jtw * vc)
+        gs = []
+        for k, name in enumerate(self.pm.names):
+            hp = 1e-6 * max(1.0, abs(p[name]))
+            qp, qm = dict(p), dict(p)
+            qp[name] += hp
+            qm[name] -= hp
+            dJ = (self.sys.jac_batch(X, qp) - self.sys.jac_batch(X, qm)) / (2 * hp)
+            Fp = self.sys.jac_p_batch(X, p, name).T
+            val = -T * np.einsum("ma,mab,mb->", wc, dJ, vc) - self.T0 * vT * np.sum(wc * Fp)
+            gs.append(val * self.pm.scale[k])
+        return -np.concatenate([gU.ravel(), [gT], gs])
+
+    def factor(self, y: np.ndarray, row: np.ndarray) -> Factor:
+        rows, cols, vals, v, g, w = self._g(y)
+        grad = self._grad_g(y, v, w)
+        nv = self.nvar
+        rows = rows + [np.full(nv, nv - 2), np.full(nv, nv - 1)]
+        cols = cols + [np.arange(nv), np.arange(nv)]
+        vals = vals + [grad, row]
+        A = sp.csc_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nv, nv)
+        )
+        return Factor(A)
+
+    def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
+        d = super().point_data(y, t, prev)
+        rest, _ = split_multipliers(d["eig"])
+        rest2, _ = split_multipliers(rest)  # the second multiplier 1 of the fold
+        d["stable"] = bool(rest2.size == 0 or np.max(np.abs(rest2)) < 1.0)
+        d["residual"] = float(max(d["residual"], abs(self._g(y)[4])))
+        d["tests"] = {}
+        return d
+
+    def after_accept(self, rec: Rec, count: int) -> Rec:
+        _, _, _, v, _, w = self._g(rec.y)
+        self.b = w / np.linalg.norm(w)
+        self.c = v / np.linalg.norm(v)
+        return rec
+
+    def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
+        return None
+
+    def param_value(self, idx: int, s: float) -> float:
+        return self.pm.value(idx - self.col.nu - 1, s)
+
+
+def cycle_fold_curve(
+    sys: ODE,
+    start: SpecialPoint,
+    names: Sequence[str],
+    bounds: Mapping[str, tuple[float, float]],
+    *,
+    direction: str = "both",
+    user_points: Mapping[str, Sequence[float]] | None = None,
+    **options: Any,
+) -> Branch:
+    """Continue a fold of cycles (LPC) in two parameters.
+
+    The mesh is that of the start orbit (no adaptation along the curve).
+
+    Returns
+    -------
+    Branch
+        Cycle columns (``period``, ``max_<s>``, ``min_<s>``) for each LPC point.
+    """
+    opts = Options.from_kwargs(dict(_DEFAULTS, max_newton=12), options)
+    check_options(options)
+    base, names, bnds, ups = _setup(sys, start, names, bounds, user_points, "LPC")
+    pm = Params(sys, base, names, bnds)
+    orb = start.data.get("orbit")
+    if not isinstance(orb, Orbit):
+        raise ContinuationError("the LPC point carries no orbit")
+    col = orb.col
+    tvec = start.data.get("tangent")
+    nu = col.nu
+    vU = np.asarray(tvec[: nu + 1]) if tvec is not None else np.ones(nu + 1)
+    vU = vU / np.linalg.norm(vU)
+    bc = (vU.copy(), vU.copy())
+    z0 = np.concatenate([orb.U.ravel(), [1.0], [0.0, 0.0]])
+
+    def make() -> LPCCurveProblem:
+        return LPCCurveProblem(sys, pm, col.N, col.m, orb.tau, orb.T, ups, opts, bc)
+
+    probe = make()
+    probe.set_reference(z0)
+    e = np.zeros(probe.nvar)
+    e[-1] = 1.0
+    sol = correct(probe, z0, e, 0.0, opts, maxit=30)
+    if sol is None:
+        raise ContinuationError("Newton failed on the LPC defining system at the start point")
+    z = sol[0]
+    probe.set_reference(z)
+    probe.after_accept(Rec(z, z, {}), 0)
+    bc = (probe.b, probe.c)
+    t0 = tangent(probe.factor(z, e), probe.weights, probe.nvar)
+
+    def make2() -> LPCCurveProblem:
+        return LPCCurveProblem(sys, pm, col.N, col.m, orb.tau, orb.T, ups, opts, bc)
+
+    def start_fn(prob) -> Rec:
+        prob.set_reference(z)
+        return Rec(z, t0, {})
+
+    recs, why, _ = both_ways(make2, start_fn, opts, direction)
+    return _lpc_branch(sys, pm, recs, why)
+
+
+def _lpc_branch(sys, pm, recs, why) -> Branch:
+    rows, special, eigs, orbits = [], [], [], []
+    for i, r in enumerate(recs):
+        d = r.data
+        orb = d["orbit"]
+        p = pm.values(r.y[-2:])
+        row = dict(p)
+        row.update(zip(sys.states, orb.U[0], strict=True))
+        row["period"] = d["period"]
+        for j, st in enumerate(sys.states):
+            row[f"max_{st}"] = d["max"][j]
+            row[f"min_{st}"] = d["min"][j]
+        row["stable"] = d["stable"]
+        row["residual"] = d["residual"]
+        row["special"] = r.kind
+        rows.append(row)
+        eigs.append(d["eig"])
+        orbits.append(orb)
+        if r.kind:
+            data = dict(period=d["period"], multipliers=d["eig"], orbit=orb)
+            special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i))
+    df = pd.DataFrame(rows)
+    return Branch("LPC curve", tuple(pm.names), df, special, why, eigs, orbits, sys.states)
