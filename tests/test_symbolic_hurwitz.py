@@ -91,3 +91,23 @@ def test_conditions_cached_and_damped_variant():
     )
     damped = hurwitz_conditions("straight_tangent", False, undamped=False)
     assert S["d_psi"] in damped["Delta_2"].free_symbols
+
+
+def test_labelled_points_of_fig_2_12():
+    """The points marked on Fig. 2.12 are intersections of the derived boundaries:
+    P1 = L at e = -I_z/(m(sigma+a)) and e = sigma + a + C_Fa/k_y; P1 = P2 at
+    e = C_Fa t_p/(k_y (sigma + a + t_p)); P2 = 0 at e = -t_p and e = I_z/(m t_p)."""
+    b = analytic_boundaries(True).boundaries
+    P1, P2, L = b["P1"], b["P2"], b["L"]
+
+    def roots(expr):
+        return {sp.simplify(r) for r in sp.solve(sp.numer(sp.together(expr)), e)}
+
+    def same(a_set, b_set):
+        return len(a_set) == len(b_set) and all(
+            any(sp.simplify(x - y) == 0 for y in b_set) for x in a_set
+        )
+
+    assert same(roots(P1 - L), {-I_z / (m * (sigma + a)), sigma + a + C_Fa / k_y})
+    assert same(roots(P1 - P2), {C_Fa * t_p / (k_y * (sigma + a + t_p))})
+    assert same(roots(P2), {-t_p, I_z / (m * t_p)})
