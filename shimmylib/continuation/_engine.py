@@ -45,6 +45,7 @@ class Options:
     cos_min: float = 0.9
     grow: float = 1.3
     detect: bool = True
+    chord: bool = True
 
     @classmethod
     def from_kwargs(cls, defaults: dict[str, Any], kwargs: dict[str, Any]) -> Options:
@@ -80,7 +81,9 @@ class Factor:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if self.sparse:
-                self.lu = spla.splu(sp.csc_matrix(A))
+                # Minimum degree on A^T + A keeps the fill of the almost block-banded
+                # collocation matrix (with its dense border rows) small.
+                self.lu = spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A")
             else:
                 self.lu = sla.lu_factor(A, check_finite=False)
 
@@ -124,6 +127,30 @@ class Problem:
 
     def describe(self, y: np.ndarray) -> str:
         return ""
+
+
+def _chord(
+    prob: Problem, y0: np.ndarray, row: np.ndarray, target: float, opts: Options, fac: Factor
+) -> tuple[np.ndarray, int] | None:
+    """Newton-chord with a factorisation from the previous point (no new LU)."""
+    y = np.array(y0, dtype=float)
+    prev = np.inf
+    for it in range(1, 2 * opts.max_newton + 1):
+        with np.errstate(all="ignore"):
+            G = prob.residual(y)
+            if not np.all(np.isfinite(G)):
+                return None
+            dy = fac.solve(-np.append(G, row @ y - target))
+        if not np.all(np.isfinite(dy)):
+            return None
+        y = y + dy
+        step = np.max(np.abs(dy))
+        if step <= opts.xtol * (1.0 + np.max(np.abs(y))):
+            return y, it
+        if it >= 2 and step > 0.5 * prev:  # too slow: let full Newton take over
+            return None
+        prev = step
+    return None
 
 
 def correct(
@@ -267,6 +294,7 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
             start.kind = "UZ"
     recs = [start]
     a = start
+    a_fac = None
     ds = opts.ds
     W0 = prob.weights
     while True:
@@ -275,7 +303,20 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
         row = prob.weights * a.t
         yp = a.y + ds * a.t
         prob.set_reference(yp)
-        sol = correct(prob, yp, row, row @ a.y + ds, opts)
+        sol, chord = None, False
+        if opts.chord and a_fac is not None:
+            ch = _chord(prob, yp, row, row @ a.y + ds, opts, a_fac)
+            if ch is not None:
+                # The tangent needs the exact Jacobian at the new point: one LU, which
+                # also gives a final (quadratically convergent) Newton polish.
+                yc, tgt = ch[0], row @ a.y + ds
+                fac = prob.factor(yc, row)
+                with np.errstate(all="ignore"):
+                    yc = yc + fac.solve(-np.append(prob.residual(yc), row @ yc - tgt))
+                if np.all(np.isfinite(yc)):
+                    sol, chord = (yc, ch[1] + 1, fac), True
+        if sol is None:
+            sol = correct(prob, yp, row, row @ a.y + ds, opts)
         b = None
         if sol is not None:
             y, nit, fac = sol
@@ -327,12 +368,15 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
                 if np.sqrt(e @ (w * e)) < 0.1 * abs(ds) and travelled > 4 * abs(ds):
                     return recs, "closed on itself (a closed curve)"
         b.extra["ds"] = ds
-        b = prob.after_accept(b, len(recs))
-        recs[-1] = b
-        a = b
-        if nit <= 3:
+        b2 = prob.after_accept(b, len(recs))
+        # Same discretisation: this factorisation serves the next chord iterations.
+        a_fac = fac if (b2 is b and hit is None) else None
+        recs[-1] = b2
+        a = b2
+        fast, slow = (6, 11) if chord else (3, 6)
+        if nit <= fast:
             ds = min(ds * opts.grow, opts.ds_max)
-        elif nit >= 6:
+        elif nit >= slow:
             ds = max(ds * 0.7, opts.ds_min)
 
 

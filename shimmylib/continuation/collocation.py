@@ -86,33 +86,34 @@ class Collocation:
         return np.append(t, 1.0)
 
     def extrema(self, U: np.ndarray, tau: np.ndarray, q: int = 8) -> tuple[np.ndarray, ...]:
-        """Max and min of each state over the orbit, from the polynomials."""
-        N, m, n = self.N, self.m, self.n
+        """Max and min of each state over the orbit, from the polynomials.
+
+        Sampled on q+1 points per interval, then Newton on p'(z) = 0 in the best
+        interval and both neighbours (max and min together, vectorised).
+        """
+        N, n = self.N, self.n
         zq = np.linspace(0.0, 1.0, q + 1)
-        B = self.basis(zq)
         Uj = U[self.idx]
-        vals = np.einsum("qk,jkn->jqn", B, Uj).reshape(N * (q + 1), n)
-        coefs = np.einsum("pk,jkn->jpn", self.coef, Uj)  # (N, m+1, n) monomial coefficients
-        out = []
-        pw = np.arange(m + 1)
-        cols = np.tile(np.arange(n), 3)
-        for sign in (1.0, -1.0):
-            flat = np.argmax(sign * vals, axis=0)
-            jj, qq = flat // (q + 1), flat % (q + 1)
-            # Newton on p'(z) = 0 in the sampled interval and both neighbours.
-            jc = np.concatenate([(jj - 1) % N, jj, (jj + 1) % N])
-            z = np.concatenate([np.ones(n), zq[qq], np.zeros(n)])
-            cf = coefs[jc, :, cols]  # (3n, m+1)
-            for _ in range(5):
-                d1 = np.sum(cf[:, 1:] * pw[1:] * z[:, None] ** (pw[1:] - 1), axis=1)
-                d2 = np.sum(cf[:, 2:] * pw[2:] * (pw[2:] - 1) * z[:, None] ** (pw[2:] - 2), axis=1)
-                with np.errstate(all="ignore"):
-                    step = np.where(sign * d2 < 0, d1 / d2, 0.0)
-                z = np.clip(z - step, 0.0, 1.0)
-            best = np.sum(cf * z[:, None] ** pw, axis=1).reshape(3, n)
-            cand = np.vstack([sign * best, sign * vals[flat, np.arange(n)][None]])
-            out.append(sign * np.max(cand, axis=0))
-        return out[0], out[1]
+        vals = np.matmul(self.basis(zq), Uj).reshape(N * (q + 1), n)
+        coefs = np.matmul(self.coef, Uj)  # (N, m+1, n) monomial coefficients
+        ar = np.arange(n)
+        fmax, fmin = np.argmax(vals, axis=0), np.argmin(vals, axis=0)
+        flat = np.concatenate([fmax, fmin])
+        jj, qq = flat // (q + 1), flat % (q + 1)
+        sign = np.repeat([1.0, -1.0], n)
+        jc = np.concatenate([(jj - 1) % N, jj, (jj + 1) % N])
+        z = np.concatenate([np.ones(2 * n), zq[qq], np.zeros(2 * n)])
+        sg = np.tile(sign, 3)
+        cf = coefs[jc, :, np.tile(ar, 6)]  # (6n, m+1)
+        for _ in range(4):
+            _, d1, d2 = _horner(cf, z)
+            with np.errstate(all="ignore"):
+                step = np.where(sg * d2 < 0, d1 / d2, 0.0)
+            z = np.clip(z - step, 0.0, 1.0)
+        best = (sg * _horner(cf, z)[0]).reshape(3, 2 * n)
+        sampled = sign * vals[flat, np.tile(ar, 2)]
+        top = sign * np.max(np.vstack([best, sampled[None]]), axis=0)
+        return top[:n], top[n:]
 
     def adapt_mesh(self, U: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """A new mesh equidistributing |u^(m+1)|^(1/(m+1)) (as AUTO does)."""
@@ -131,6 +132,18 @@ class Collocation:
         new = np.interp(np.linspace(0.0, cum[-1], N + 1), cum, tau)
         new[0], new[-1] = 0.0, 1.0
         return new
+
+
+def _horner(cf: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Value, first and second derivative of polynomials (rows of cf, ascending) at z."""
+    p = cf[:, -1].copy()
+    dp = np.zeros_like(p)
+    ddp = np.zeros_like(p)
+    for k in range(cf.shape[1] - 2, -1, -1):
+        ddp = ddp * z + dp
+        dp = dp * z + p
+        p = p * z + cf[:, k]
+    return p, dp, 2.0 * ddp
 
 
 class Orbit:

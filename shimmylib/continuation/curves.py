@@ -202,6 +202,7 @@ def _curve_branch(sys, pm, recs, why, curve, extra_cols) -> Branch:
             row[c] = r.data[c]
         row["stable"] = r.data["stable"]
         row["residual"] = r.data["residual"]
+        row["newton_iterations"] = r.nit
         row["special"] = r.kind
         rows.append(row)
         eigs.append(r.data["eig"])
@@ -513,6 +514,7 @@ def _lpc_branch(sys, pm, recs, why) -> Branch:
             row[f"min_{st}"] = d["min"][j]
         row["stable"] = d["stable"]
         row["residual"] = d["residual"]
+        row["newton_iterations"] = r.nit
         row["special"] = r.kind
         rows.append(row)
         eigs.append(d["eig"])

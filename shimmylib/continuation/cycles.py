@@ -472,13 +472,14 @@ def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str) -> Branch:
             row[f"min_{st}"] = d["min"][j]
         row["stable"] = d["stable"]
         row["residual"] = d["residual"]
+        row["newton_iterations"] = r.nit
         row["trivial_multiplier_error"] = d["trivial"]
         row["special"] = r.kind
         rows.append(row)
         eigs.append(d["eig"])
         orbits.append(orb)
         if r.kind:
-            data = {kk: v for kk, v in r.extra.items() if kk != "ds"}
+            data = {kk: v for kk, v in r.extra.items() if kk not in ("ds", "fac")}
             data.update(
                 period=d["period"],
                 multipliers=d["eig"],

@@ -308,11 +308,12 @@ def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str, curve: str) -> Bran
         row.update(zip(sys.states, r.y[:n], strict=True))
         row["stable"] = r.data["stable"]
         row["residual"] = r.data["residual"]
+        row["newton_iterations"] = r.nit
         row["special"] = r.kind
         rows.append(row)
         eigs.append(r.data["eig"])
         if r.kind:
-            data = {k: v for k, v in r.extra.items() if k != "ds"}
+            data = {k: v for k, v in r.extra.items() if k not in ("ds", "fac")}
             data["residual"] = r.data["residual"]
             data["eigenvalues"] = r.data["eig"]
             data.setdefault("tangent", r.t.copy())

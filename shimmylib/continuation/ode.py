@@ -205,7 +205,7 @@ class ODE:
         p = self.params if p is None else p
         if self._jac_batch_user is not None:
             return np.asarray(self._jac_batch_user(X, p), dtype=float)
-        if not self.has_jac and self._batchable(X, p) and self._complex_ok_x(X[:, 0], p):
+        if self._batchable(X, p) and self._complex_ok_x(X[:, 0], p):
             n, m = X.shape
             h = _CSTEP
             Xc = X[:, :, None] + 1j * h * np.eye(n)[:, None, :]
@@ -215,7 +215,9 @@ class ODE:
 
     def jac_p_batch(self, X: np.ndarray, p: Mapping[str, float], name: str) -> np.ndarray:
         """Parameter derivatives at many states: ``X`` (n, m) -> (n, m)."""
-        if not self.has_jac_p and self._batchable(X, p) and self._complex_ok_p(X[:, 0], p, name):
+        # Complex step through a vectorised f is exact and beats a Python loop over
+        # the user's jac_p (which is still used when f is not complex-safe).
+        if self._batchable(X, p) and self._complex_ok_p(X[:, 0], p, name):
             q = dict(p)
             h = _CSTEP * max(1.0, abs(p[name]))
             q[name] = p[name] + 1j * h

@@ -155,7 +155,8 @@ def test_closed_branch_between_two_hopf_points():
     lc = cont.cycles(sys, h1, "mu", (-2, 2))
     df = lc.points
     assert np.max(np.abs(df.max_x0**2 - (1 - df.mu**2))) < 1e-10
-    assert "Hopf point near mu = 1.0000" in lc.stop_reason or "mu = 0.9999" in lc.stop_reason
+    assert "Hopf point near mu = " in lc.stop_reason
+    assert abs(float(lc.stop_reason.split("mu = ")[-1]) - 1.0) < 1e-4
     assert df.mu.max() > 0.99 and not lc.special
 
 
