@@ -41,7 +41,7 @@ class Options:
     max_points: int = 500
     max_newton: int = 10
     xtol: float = 1e-10
-    loc_tol: float = 1e-11
+    loc_tol: float = 1e-13
     cos_min: float = 0.9
     grow: float = 1.3
     detect: bool = True

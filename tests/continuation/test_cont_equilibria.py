@@ -35,7 +35,7 @@ def test_pitchfork_and_branch_switching():
     sys = pitchfork_system()
     eq = cont.equilibria(sys, [0.0, 0.0], "mu", (-1, 1))
     (bp,) = eq.of_kind("BP")
-    assert abs(bp.params["mu"]) < 1e-10
+    assert abs(bp.params["mu"]) < 1e-12
     assert eq.points.mu.iloc[0] == -1.0 and eq.points.mu.iloc[-1] == 1.0
     sec = cont.equilibria(sys, bp, "mu", (-1, 1))
     df = sec.points
@@ -166,3 +166,28 @@ def test_numerical_derivatives_and_no_complex_to_jac():
     g = cont.ODE(lambda x, p: np.array([abs(x[0]) ** 3 + x[1], -x[1]]), {"mu": 0.0})
     J = g.jac(np.array([0.5, 1.0]), g.params)
     assert np.allclose(J, [[0.75, 1.0], [0.0, -1.0]], atol=1e-8)
+
+
+def test_l1_with_quadratic_terms_against_planar_formula():
+    """Random quadratic + cubic terms: l1 = 2 a / omega with a from the classical
+    planar formula (Guckenheimer & Holmes, eq. 3.4.11)."""
+    rng = np.random.default_rng(3)
+    w = 1.7
+    c2 = rng.normal(size=(2, 3))  # x^2, xy, y^2
+    c3 = rng.normal(size=(2, 4))  # x^3, x^2 y, x y^2, y^3
+
+    def f(X, p):
+        x, y = X[0], X[1]
+        nl = c2[:, 0] * x * x + c2[:, 1] * x * y + c2[:, 2] * y * y
+        nl = nl + c3[:, 0] * x**3 + c3[:, 1] * x * x * y + c3[:, 2] * x * y * y + c3[:, 3] * y**3
+        return np.array([p["mu"] * x - w * y + nl[0], w * x + p["mu"] * y + nl[1]])
+
+    fxx, fxy, fyy = 2 * c2[0, 0], c2[0, 1], 2 * c2[0, 2]
+    gxx, gxy, gyy = 2 * c2[1, 0], c2[1, 1], 2 * c2[1, 2]
+    fxxx, fxyy, gxxy, gyyy = 6 * c3[0, 0], 2 * c3[0, 2], 2 * c3[1, 1], 6 * c3[1, 3]
+    a = (fxxx + fxyy + gxxy + gyyy) / 16 + (
+        fxy * (fxx + fyy) - gxy * (gxx + gyy) - fxx * gxx + fyy * gyy
+    ) / (16 * w)
+    eq = cont.equilibria(cont.ODE(f, {"mu": -0.1}), [0.0, 0.0], "mu", (-0.1, 0.1))
+    (h,) = eq.of_kind("H")
+    assert abs(h.data["l1"] - 2 * a / w) < 1e-9 * abs(2 * a / w)
