@@ -235,6 +235,17 @@ def _start_both(prob_factory, z0: np.ndarray, opts: Options, direction: str):
     def start_fn(prob) -> Rec:
         return Rec(z, t0, {})
 
+    if direction == "both":
+        # A start on a bound runs inward only.
+        keep = []
+        for sgn, d in ((1, "+"), (-1, "-")):
+            out = any(
+                (z[i] <= lo and sgn * t0[i] < 0) or (z[i] >= hi and sgn * t0[i] > 0)
+                for i, lo, hi, _ in probe.bounds
+            )
+            if not out:
+                keep.append(d)
+        direction = "both" if len(keep) != 1 else keep[0]
     return both_ways(prob_factory, start_fn, opts, direction)
 
 
@@ -287,6 +298,15 @@ def hopf_curve(
         return HopfCurveProblem(pm, c, ups, opts)
 
     recs, why, _ = _start_both(make, z0, opts, direction)
+    # The augmented system degenerates as omega -> 0: a curve that ends with a
+    # vanishing frequency has run into a Bogdanov-Takens point.
+    wmax = max(abs(r.data["omega"]) for r in recs)
+    for end in {0, len(recs) - 1}:
+        r = recs[end]
+        if not r.kind and abs(r.data["omega"]) < 1e-3 * wmax:
+            r.kind = "BT"
+            why += f"; the curve ends at a Bogdanov-Takens point ({pm.names[0]}, {pm.names[1]}) = "
+            why += f"({pm.value(0, r.y[-2]):.6g}, {pm.value(1, r.y[-1]):.6g})"
     return _curve_branch(sys, pm, recs, why, "Hopf curve", ["omega", "l1"])
 
 
@@ -458,7 +478,8 @@ def cycle_fold_curve(
     Branch
         Cycle columns (``period``, ``max_<s>``, ``min_<s>``) for each LPC point.
     """
-    opts = Options.from_kwargs(dict(_DEFAULTS, max_newton=12), options)
+    # Each residual of the LPC system needs an LU of its own: chord steps do not pay.
+    opts = Options.from_kwargs(dict(_DEFAULTS, max_newton=12, chord=False), options)
     check_options(options)
     base, names, bnds, ups = _setup(sys, start, names, bounds, user_points, "LPC")
     pm = Params(sys, base, names, bnds)

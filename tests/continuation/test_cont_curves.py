@@ -93,3 +93,23 @@ def test_curve_input_errors():
         cont.hopf_curve(sys, h, ("b1", "b2"), {"b1": (-1, 1)})
     with pytest.raises(cont.ContinuationError, match="unknown parameter"):
         cont.hopf_curve(sys, h, ("b1", "zz"), {"b1": (-1, 1), "zz": (0, 1)})
+
+
+def test_hopf_curve_ends_at_bogdanov_takens():
+    """x' = y, y' = b1 + b2 y + x^2 - x y: Hopf curve b1 = -b2^2 (b2 < 0), omega^2 = -2 b2,
+    BT at the origin."""
+
+    def f(x, p):
+        return np.array([x[1], p["b1"] + p["b2"] * x[1] + x[0] ** 2 - x[0] * x[1]])
+
+    sys = cont.ODE(f, {"b1": -0.25, "b2": -1.0})
+    eq = cont.equilibria(sys, [-0.5, 0.0], "b2", (-1, 0))
+    (h,) = eq.of_kind("H")
+    assert abs(h.params["b2"] + 0.5) < 1e-10 and abs(h.data["omega"] - 1) < 1e-10
+    hc = cont.hopf_curve(sys, h, ("b1", "b2"), {"b1": (-1, 1), "b2": (-1, 1)})
+    df = hc.points
+    assert np.max(np.abs(df.b1 + df.b2**2)) < 1e-12
+    assert np.max(np.abs(df.omega**2 + 2 * df.b2)) < 1e-12
+    (bt,) = hc.of_kind("BT")
+    assert abs(bt.params["b1"]) < 1e-8 and abs(bt.params["b2"]) < 1e-6
+    assert "Bogdanov-Takens" in hc.stop_reason

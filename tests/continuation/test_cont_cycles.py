@@ -216,3 +216,85 @@ def test_cycle_errors():
     with pytest.raises(cont.ContinuationError, match="no orbit|Hopf"):
         cont.cycles(sys, cont.SpecialPoint("LP", dict(sys.params), np.zeros(2)), "mu", (0, 1))
     assert len(eq.points) > 3
+
+
+def rossler():
+    def f(x, p):
+        return np.array([-x[1] - x[2], x[0] + p["a"] * x[1], p["b"] + x[2] * (x[0] - p["c"])])
+
+    return cont.ODE(f, {"a": 0.05, "b": 2.0, "c": 4.0}, states=["x", "y", "z"])
+
+
+def test_period_doubling_checked_by_simulation():
+    sys = rossler()
+    x = (4.0 - np.sqrt(16.0 - 4 * 0.05 * 2.0)) / 2
+    eq = cont.equilibria(sys, [x, -x / 0.05, x / 0.05], "a", (0.05, 0.4))
+    lc = cont.cycles(sys, eq.of_kind("H")[0], "a", (0.05, 0.4))
+    (pd,) = lc.of_kind("PD")
+    mult = pd.data["multipliers"]
+    assert np.min(np.abs(mult + 1)) < 1e-8 and np.min(np.abs(mult - 1)) < 1e-8
+    st = lc.points.stable.to_numpy()
+    assert st[1 : pd.index].all() and not st[pd.index + 1 :].any()
+
+    def maxima(a):
+        p = dict(sys.params, a=a)
+        sol = solve_ivp(
+            lambda t, x: sys.f(x, p),
+            (0, 300),
+            [1.0, 1.0, 0.0],
+            rtol=1e-10,
+            atol=1e-12,
+            dense_output=True,
+            max_step=0.05,
+        )
+        x = sol.sol(np.linspace(200, 300, 100001))[0]
+        k = np.flatnonzero((x[1:-1] > x[:-2]) & (x[1:-1] >= x[2:])) + 1
+        return x[k]
+
+    a = pd.params["a"]
+    below, above = maxima(a - 0.03), maxima(a + 0.01)
+    assert np.ptp(below) < 1e-3  # one maximum per period: the simple cycle
+    assert np.ptp(above) > 0.5  # two alternating maxima: the period-doubled cycle
+
+
+def test_neimark_sacker_exact():
+    """A unit cycle with a rotating (u, v) mode: multipliers exp(2 pi (s +- i nu))."""
+    nu = 0.3
+
+    def f(x, p):
+        g = 1 - x[0] ** 2 - x[1] ** 2
+        s = p["s"]
+        return np.array(
+            [g * x[0] - x[1], g * x[1] + x[0], s * x[2] - nu * x[3], nu * x[2] + s * x[3]]
+        )
+
+    sys = cont.ODE(f, {"s": -0.3})
+    t = np.linspace(0, 2 * np.pi, 40)
+    X = np.column_stack([np.cos(t), np.sin(t), 0 * t, 0 * t])
+    lc = cont.cycles(sys, (t, X), "s", (-0.3, 0.3))
+    (ns,) = lc.of_kind("NS")
+    assert abs(ns.params["s"]) < 1e-10
+    assert abs(abs(ns.data["theta"]) - 2 * np.pi * nu) < 1e-8
+    assert not lc.of_kind("PD") and not lc.of_kind("LPC")
+    assert lc.points.stable[lc.points.s < 0].all() and not lc.points.stable[lc.points.s > 0].any()
+
+
+def test_cycles_with_parameters_of_very_different_scales():
+    """Hopf at F_z = 4000 N, states in metres: no rescaling by the user."""
+    L = 0.01
+
+    def f(x, p):
+        mu = (p["Fz"] - 4000.0) / 1000.0
+        r2 = (x[0] ** 2 + x[1] ** 2) / L**2
+        return np.array([mu * x[0] - 30.0 * x[1] - x[0] * r2, 30.0 * x[0] + mu * x[1] - x[1] * r2])
+
+    sys = cont.ODE(f, {"Fz": 3000.0, "e": 0.1})
+    eq = cont.equilibria(sys, [0.0, 0.0], "Fz", (3000, 6000))
+    (h,) = eq.of_kind("H")
+    assert abs(h.params["Fz"] - 4000.0) < 1e-8 and h.params["e"] == 0.1
+    lc = cont.cycles(sys, h, "Fz", (3000, 6000), amplitude=1e-4)
+    df = lc.points
+    assert df.Fz.max() == 6000.0
+    r_exact = L * np.sqrt((df.Fz - 4000.0) / 1000.0)
+    assert np.max(np.abs(df.max_x0 - r_exact)) < 1e-12
+    assert sys.params == {"Fz": 3000.0, "e": 0.1}
