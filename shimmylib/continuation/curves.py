@@ -353,8 +353,6 @@ class LPCCurveProblem(CycleProblem):
 
     def __init__(self, sys, pm, ntst, ncol, tau, T0, ups, opts, bc):
         super().__init__(sys, pm, ntst, ncol, tau, T0, ups, adapt=0)
-        self.nvar = self.col.nu + 3
-        self._set_weights()
         self.events = []
         self.opts = opts
         self.b, self.c = bc
@@ -425,13 +423,18 @@ class LPCCurveProblem(CycleProblem):
             gs.append(val * self.pm.scale[k])
         return -np.concatenate([gU.ravel(), [gT], gs])
 
-    def factor(self, y: np.ndarray, row: np.ndarray) -> Factor:
+    def factor(self, y: np.ndarray, row: np.ndarray | None) -> Factor:
+        """The Newton matrix; with ``row`` None (one free parameter) it is square."""
         rows, cols, vals, v, g, w = self._g(y)
         grad = self._grad_g(y, v, w)
         nv = self.nvar
-        rows = rows + [np.full(nv, nv - 2), np.full(nv, nv - 1)]
-        cols = cols + [np.arange(nv), np.arange(nv)]
-        vals = vals + [grad, row]
+        rows = rows + [np.full(nv, self.col.nu + 1)]
+        cols = cols + [np.arange(nv)]
+        vals = vals + [grad]
+        if row is not None:
+            rows.append(np.full(nv, self.col.nu + 2))
+            cols.append(np.arange(nv))
+            vals.append(row)
         A = sp.csc_matrix(
             (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nv, nv)
         )

@@ -207,7 +207,42 @@ class CycleProblem(Problem):
             "amp": float(np.max(amax - amin) / 2.0),
         }
 
+    def refine_lpc(self, rec: Rec, tol: float = 1e-10) -> Rec:
+        """Newton on the minimally augmented LPC system (collocation + g = 0)."""
+        from .curves import LPCCurveProblem  # the LPC system lives with the LPC curves
+
+        nu = self.col.nu
+        v = rec.t[: nu + 1] / np.linalg.norm(rec.t[: nu + 1])
+        lp = LPCCurveProblem(
+            self.sys, self.pm, self.col.N, self.col.m, self.tau, self.T0, {}, None, (v, v)
+        )
+        lp.set_reference(rec.y)
+        y = rec.y.copy()
+        for _ in range(15):
+            with np.errstate(all="ignore"):
+                dy = lp.factor(y, None).solve(-lp.residual(y))
+            if not np.all(np.isfinite(dy)):
+                return rec
+            y = y + dy
+            if np.max(np.abs(dy)) <= tol * (1 + np.max(np.abs(y))):
+                break
+        else:
+            return rec
+        if abs(y[-1] - rec.y[-1]) > 1e-3 or np.max(np.abs(y - rec.y)) > 1e-2 * (
+            1 + np.max(np.abs(rec.y))
+        ):
+            return rec  # Newton went elsewhere: keep the located point
+        self.set_reference(y)
+        fac = self.factor(y, self.weights * rec.t)
+        t = tangent(fac, self.weights, self.nvar)
+        out = Rec(y, t, self.point_data(y, t, rec.data), nit=rec.nit, extra=dict(rec.extra))
+        out.extra["refined"] = True
+        out.extra["residual_defining"] = float(np.max(np.abs(lp.residual(y))))
+        return out
+
     def refine(self, kind: str, rec: Rec) -> Rec | None:
+        if kind == "LPC" and self.npar == 1:
+            return self.refine_lpc(rec)
         mult = rec.data["eig"]
         rest, _ = split_multipliers(mult)
         if kind == "PD":

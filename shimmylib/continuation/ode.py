@@ -45,6 +45,12 @@ class ODE:
         ``jac_batch(X, p) -> (m, n, n)``.
     n : int, optional
         Number of states when ``states`` is not given.
+    vectorize : bool
+        Try ``f(X, p)`` with ``X`` of shape (n, m) as a batch evaluation (checked
+        once against single calls).  When that works and ``f`` is complex-safe,
+        Jacobians at many points are taken by complex step through the batched
+        ``f``, which is exact and much faster than a Python loop over ``jac``.  Set
+        False if ``f`` must only ever see 1-D states.
 
     Notes
     -----
@@ -63,6 +69,7 @@ class ODE:
         f_batch: Callable | None = None,
         jac_batch: Callable | None = None,
         n: int | None = None,
+        vectorize: bool = True,
     ) -> None:
         if f is None and type(self).f is ODE.f:
             raise ContinuationError("ODE needs a right-hand side f(x, p)")
@@ -87,7 +94,7 @@ class ODE:
         elif n is not None:
             self._states = [f"x{i}" for i in range(int(n))]
         self._cstep_x: bool | None = None
-        self._auto_batch: bool | None = None
+        self._auto_batch: bool | None = None if vectorize else False
         self._cstep_p: dict[str, bool] = {}
 
     # ------------------------------------------------------------------ structure
