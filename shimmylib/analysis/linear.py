@@ -25,7 +25,7 @@ import numpy.typing as npt
 import sympy as sp
 
 from ..symbolic.stability import analytic_boundaries, hurwitz_conditions
-from ..symbolic.trailing_wheel import closed_loop
+from ..symbolic.trailing_wheel import closed_loop, trailing_wheel_equations
 from ..symbolic.tyre import SYMBOLS, TYRE_MODELS
 
 __all__ = [
@@ -37,6 +37,7 @@ __all__ = [
     "stability_map",
     "symbol_values",
     "system_matrix",
+    "von_schlippe_eigenvalues",
 ]
 
 _BASE_NAMES = (
@@ -319,3 +320,105 @@ def analytic_boundary_values(
     vals = symbol_values(params, **grid)
     out = _evaluate(tuple(b.values()), vals)
     return dict(zip(b, out, strict=True))
+
+
+def _structure(lateral: bool, vals: Mapping[str, np.ndarray]):
+    """Numeric M, D, K, B and the wheel kinematics T on the grid."""
+    tw = trailing_wheel_equations(lateral)
+    lin = tw.linear
+    mats = (lin.M, lin.D, lin.K, lin.B, tw.y_w.col_join(tw.psi))
+    exprs = tuple(x for Mx in mats for x in Mx)
+    out = _evaluate(exprs, vals)
+    shape = out[0].shape
+    res, k = [], 0
+    for Mx in mats:
+        n = Mx.shape[0] * Mx.shape[1]
+        res.append(np.stack(out[k : k + n], axis=-1).reshape(shape + Mx.shape))
+        k += n
+    return res
+
+
+def von_schlippe_eigenvalues(
+    lateral: bool = False,
+    params: Mapping[str, float] | None = None,
+    tol: float = 1e-12,
+    maxiter: int = 60,
+    **grid: npt.ArrayLike,
+) -> np.ndarray:
+    """Characteristic roots with the exact-delay Von Schlippe tyre, near the Kluiters ones.
+
+    The trailing wheel with the Von Schlippe tyre is a delay system with
+    infinitely many characteristic roots. Its characteristic function is
+    ``F(s) = (sigma p + 1) det(M s^2 + D s + K - B H(p) T)``, ``p = s/V``, with
+    the exact transfer functions ``H`` of :func:`shimmylib.string_transfer`.
+    Each eigenvalue of the Kluiters system (the second-order Pade
+    approximation of the same delay) is refined by Newton's method on ``F``,
+    for all grid points at once. The roots found are the ones the Pade
+    approximation resolves (the least damped ones at shimmy wavelengths); the
+    rest of the infinite chain lies further into the left half-plane and is
+    not searched.
+
+    Parameters
+    ----------
+    lateral, params, **grid
+        As :func:`eigenvalues`.
+    tol : float
+        Relative step size at which Newton's method stops.
+    maxiter : int
+        Maximum number of Newton steps.
+
+    Returns
+    -------
+    numpy.ndarray
+        Roots (1/s), shape ``grid_shape + (n,)``, sorted by decreasing real
+        part; ``nan`` where Newton's method did not converge or landed on a
+        root already found from another starting point (sorted last).
+    """
+    from ..tyres.string import string_transfer
+
+    vals = symbol_values(params, **grid)
+    lam0 = eigenvalues("kluiters", lateral, params, **grid)
+    M, D, K, B, T = (x[..., None, :, :] for x in _structure(lateral, vals))
+    shape = lam0.shape
+    V = np.broadcast_to(vals["V"], shape[:-1])[..., None]
+    sig = np.broadcast_to(vals["sigma"], shape[:-1])[..., None]
+    a_arr, s_arr = np.broadcast_to(vals["a"], shape[:-1])[..., None], sig
+    c_c = np.broadcast_to(vals["C_Fa"] / (2.0 * (vals["sigma"] + vals["a"]) ** 2), shape[:-1])[
+        ..., None
+    ]
+    if not (np.ptp(a_arr) == 0 and np.ptp(s_arr) == 0 and np.ptp(c_c) == 0):
+        raise ValueError("von_schlippe_eigenvalues needs the same string parameters at every point")
+    st = {"a": float(a_arr.flat[0]), "sigma": float(s_arr.flat[0]), "c_c": float(c_c.flat[0])}
+
+    def F(s):
+        p = s / V
+        H = np.empty(s.shape + (2, 2), dtype=complex)
+        for i, out in enumerate(("Fy", "Mz")):
+            for j, inp in enumerate(("y", "psi")):
+                H[..., i, j] = string_transfer("von_schlippe", out, inp, p, st)
+        ss = s[..., None, None]
+        Z = M * ss**2 + D * ss + K - B @ H @ T
+        return (sig * p + 1.0) * np.linalg.det(Z)
+
+    s = lam0.astype(complex).copy()
+    done = np.zeros(shape, dtype=bool)
+    for _ in range(maxiter):
+        h = 1e-7 * (1.0 + np.abs(s))
+        f0 = F(s)
+        df = (F(s + h) - F(s - h)) / (2.0 * h)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ds = np.where(done, 0.0, f0 / df)
+        s = s - ds
+        done |= np.abs(ds) <= tol * np.maximum(np.abs(s), 1.0)
+        if done.all():
+            break
+    s = np.where(done, s, np.nan)
+    # two starting points may converge to the same root: keep the first one
+    n = shape[-1]
+    close = (
+        np.abs(s[..., :, None] - s[..., None, :]) <= 1e-7 * np.maximum(np.abs(s), 1.0)[..., None]
+    )
+    dup = np.any(close & np.tri(n, n, -1, dtype=bool), axis=-1)
+    s = np.where(dup, np.nan, s)
+    order = np.argsort(-np.nan_to_num(s.real, nan=-np.inf), axis=-1, kind="stable")
+    return np.take_along_axis(s, order, axis=-1)
