@@ -3,6 +3,31 @@
 Equilibria (LP, H, BP), limit cycles by orthogonal collocation with Floquet
 multipliers (LPC, PD, NS), and two-parameter curves of Hopf points, folds and
 folds of cycles (GH, BT, ZH, CP).  Built on numpy and scipy only.
+
+Example
+-------
+>>> import numpy as np
+>>> from shimmylib import continuation as cont
+>>> def f(x, p):
+...     r2 = x[0] ** 2 + x[1] ** 2
+...     return np.array([p["mu"] * x[0] - x[1] - x[0] * r2, x[0] + p["mu"] * x[1] - x[1] * r2])
+>>> sys = cont.ODE(f, {"mu": -0.5}, states=["x", "y"])
+>>> eq = cont.equilibria(sys, [0.0, 0.0], "mu", (-0.5, 0.5))
+>>> h = eq.of_kind("H")[0]
+>>> round(h.params["mu"], 12), round(h.data["omega"], 12), round(h.data["l1"], 8)
+(0.0, 1.0, -2.0)
+>>> lc = cont.cycles(sys, h, "mu", (-0.5, 0.5))
+>>> round(float(lc.points.max_x.iloc[-1] ** 2), 10)  # r^2 = mu at the upper bound
+0.5
+
+Conventions
+-----------
+* ``l1`` uses Kuznetsov's normalisation <q, q> = <p, q> = 1; for
+  z' = (mu + i w) z + c z|z|^2 in x = Re z, y = Im z it equals 2 Re(c) / w.
+* Each continuation parameter enters the arclength scaled by the width of its
+  bounds, so ``ds`` is a fraction of that width (plus the state change).
+* Jacobians not supplied are taken by complex step through ``f`` when it is
+  complex-safe; complex numbers never reach a user's ``jac`` or ``jac_p``.
 """
 
 from .branch import KINDS, Branch, SpecialPoint

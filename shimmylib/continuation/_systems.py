@@ -276,13 +276,14 @@ def left_vector(A: np.ndarray, lam: complex) -> np.ndarray:
 
 
 def first_lyapunov(
-    sys: ODE, x: np.ndarray, p: Mapping, omega: float, q: np.ndarray
+    sys: ODE, x: np.ndarray, p: Mapping, omega: float, q: np.ndarray, noise: list | None = None
 ) -> tuple[float, np.ndarray]:
     """First Lyapunov coefficient in Kuznetsov's normalisation (negative: supercritical).
 
     l1 = Re[<p, C(q,q,qb)> - 2 <p, B(q, A^-1 B(q,qb))> + <p, B(qb, (2iw - A)^-1 B(q,q))>]/(2w)
     with A q = i w q, A^T p = -i w p, <p, q> = 1.  B and C are obtained as
-    directional derivatives of the Jacobian, so only real vectors reach jac.
+    directional derivatives of the Jacobian, so only real vectors reach jac.  If
+    ``noise`` is a list, an estimate of the differencing error is appended to it.
     """
     n = x.size
     A = sys.jac(x, p)
@@ -313,5 +314,10 @@ def first_lyapunov(
     sv = np.linalg.solve(2j * omega * np.eye(n) - A, Bqq)
     sr, si = sv.real, sv.imag
     Bqbs = Da @ sr + Db @ si + 1j * (Da @ si - Db @ sr)
-    val = np.vdot(pv, Cqqqb) - 2 * np.vdot(pv, Bqr) + np.vdot(pv, Bqbs)
+    terms = (np.vdot(pv, Cqqqb), -2 * np.vdot(pv, Bqr), np.vdot(pv, Bqbs))
+    val = sum(terms)
+    if noise is not None:
+        # The differences carry a relative error of about 1e-8: below this level
+        # the sign of l1 means nothing.
+        noise.append(1e-7 * sum(abs(z) for z in terms) / (2 * omega))
     return float(val.real / (2 * omega)), pv

@@ -109,13 +109,15 @@ class HopfCurveProblem(_AugmentedCurve):
         J = self.sys.jac(x, p)
         lam = np.linalg.eigvals(J)
         q = qr + 1j * qi
-        l1 = first_lyapunov(self.sys, x, p, abs(w), q)[0] if w > 0 else np.nan
+        noise: list[float] = []
+        l1 = first_lyapunov(self.sys, x, p, abs(w), q, noise)[0] if w > 0 else np.nan
+        l1_test = 0.0 if noise and abs(l1) <= noise[0] else l1  # no GH from noise
         crit = np.argsort(np.abs(lam - 1j * w))[0], np.argsort(np.abs(lam + 1j * w))[0]
         others = np.delete(lam, list(set(crit)))
         det = float(np.prod(others).real) if others.size else 1.0
         res = float(np.max(np.abs(self.system.residual(y))))
         return {
-            "tests": {"l1": l1, "zh": det, "bt": float(w)},
+            "tests": {"l1": l1_test, "zh": det, "bt": float(w)},
             "eig": lam,
             "stable": bool(others.size == 0 or np.max(others.real) < 0),
             "residual": res,

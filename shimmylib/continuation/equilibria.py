@@ -114,8 +114,10 @@ class EquilibriumProblem(Problem):
             lam = np.linalg.eigvals(self.sys.jac(x, p))
             if np.min(np.abs(lam.real)) > 1e-6 * (1 + np.max(np.abs(lam))):
                 return None
-            l1, pv = first_lyapunov(self.sys, x, p, omega, q)
+            noise: list[float] = []
+            l1, pv = first_lyapunov(self.sys, x, p, omega, q, noise)
             rec.extra.update(omega=float(omega), l1=l1, q=q / np.linalg.norm(q), p=pv)
+            rec.extra["l1_error"] = noise[0]
             rec.extra["residual_defining"] = (
                 float(
                     np.max(

@@ -113,3 +113,25 @@ def test_hopf_curve_ends_at_bogdanov_takens():
     (bt,) = hc.of_kind("BT")
     assert abs(bt.params["b1"]) < 1e-8 and abs(bt.params["b2"]) < 1e-6
     assert "Bogdanov-Takens" in hc.stop_reason
+
+
+def test_no_spurious_gh_when_l1_vanishes_identically():
+    """A Hopf curve along which l1 = 0 up to differencing noise reports no GH point."""
+
+    def f(x, p):
+        r2 = x[0] ** 2 + x[1] ** 2
+        w = 1.0 + p["nu"] ** 2
+        return np.array(
+            [
+                p["mu"] * x[0] - w * x[1] + 1e-3 * x[1] * r2,
+                w * x[0] + p["mu"] * x[1] - 1e-3 * x[0] * r2,
+            ]
+        )
+
+    sys = cont.ODE(f, {"mu": -1.0, "nu": 0.0})
+    eq = cont.equilibria(sys, [0.0, 0.0], "mu", (-1, 1))
+    (h,) = eq.of_kind("H")
+    assert abs(h.data["l1"]) <= h.data["l1_error"]
+    hc = cont.hopf_curve(sys, h, ("mu", "nu"), {"mu": (-1, 1), "nu": (-2, 2)})
+    assert not hc.of_kind("GH")
+    assert np.max(np.abs(hc.points.omega - 1 - hc.points.nu**2)) < 1e-10
