@@ -199,13 +199,10 @@ def steady_state_stiffnesses(
     the turn slip stiffnesses differ, because each model approximates the
     contact line differently:
 
-    ========================  =====================================  ===========
-    model                     ``C_Fphi``                             ``C_Mphi``
-    ========================  =====================================  ===========
-    segel                     ``2 c_c a (sigma^2 + a sigma + a^2/3)``  0
-    von_schlippe, kluiters    ``2 c_c a sigma (sigma + a)``          0
-    straight_tangent          ``a C_Fa``                             ``a C_Ma``
-    ========================  =====================================  ===========
+    * ``"segel"``: ``C_Fphi = 2 c_c a (sigma^2 + a sigma + a^2/3)``, ``C_Mphi = 0``;
+    * ``"von_schlippe"``, ``"kluiters"``: ``C_Fphi = 2 c_c a sigma (sigma + a)``,
+      ``C_Mphi = 0``;
+    * ``"straight_tangent"``: ``C_Fphi = a C_Fa``, ``C_Mphi = a C_Ma``.
 
     Parameters
     ----------
