@@ -88,6 +88,7 @@ class CycleProblem(Problem):
         ]
         self.ref_u = None
         self.ref_du = None
+        self._jcache = None
 
     # ------------------------------------------------------------ layout
     def _set_weights(self) -> None:
@@ -123,12 +124,22 @@ class CycleProblem(Problem):
         F = self.sys.f_batch(X, p).T.reshape(col.N, col.m, n)
         if not jac:
             return U, T, s, p, u, du, F, None, X
-        Jc = self.sys.jac_batch(X, p).reshape(col.N, col.m, n, 1, n)
+        Jc = self._jac_batch(X, p, s).reshape(col.N, col.m, n, 1, n)
         h = np.diff(self.tau)
         eye = np.eye(n)[None, None, :, None, :]
         D = col.Dc[None, :, None, :, None] / h[:, None, None, None, None]
         blk = D * eye - T * col.Lc[None, :, None, :, None] * Jc
         return U, T, s, p, u, du, F, blk, X
+
+    def _jac_batch(self, X: np.ndarray, p: dict, s: np.ndarray) -> np.ndarray:
+        """jac_batch, remembering the last call (the tangent factor and the Floquet
+        multipliers of a point need the same Jacobians)."""
+        key = (X.tobytes(), np.asarray(s).tobytes())
+        if self._jcache is not None and self._jcache[0] == key:
+            return self._jcache[1]
+        J = self.sys.jac_batch(X, p)
+        self._jcache = (key, J)
+        return J
 
     def residual(self, y: np.ndarray) -> np.ndarray:
         U, T, s, p, u, du, F, _, _ = self._eval(y, False)
