@@ -50,6 +50,7 @@ __all__ = [
     "PeriodicResponse",
     "STRING_MODELS",
     "ZeroEnergyBoundary",
+    "contact_line_snapshot",
     "critical_wavelength",
     "energy_by_simulation",
     "energy_components",
@@ -1053,3 +1054,75 @@ def zero_energy_boundary(
         count[r] += 1
     eta = np.sort(eta, axis=1)
     return ZeroEnergyBoundary(name, lam, A_, xi_, eta, float(eta_max), float(W0[0]), evals)
+
+
+# ----------------------------------------------------------------------------
+# Contact-line geometry of the Von Schlippe tyre (Figs 3.4-3.5)
+# ----------------------------------------------------------------------------
+def contact_line_snapshot(
+    wavelength: float,
+    lateral: float,
+    yaw: float,
+    xi: float,
+    x_over_lambda: float,
+    params: Mapping[str, float] | None = None,
+    history: float | None = None,
+) -> dict[str, np.ndarray | float]:
+    """The Von Schlippe contact line and the path of its leading point at one instant.
+
+    In the steady harmonic response the leading contact point follows
+    ``(sigma/V) dy1/dt + y1 = y_w + (sigma + a) psi`` (eq. 2.12); the road
+    keeps the path it has drawn, and the aft point lies on that path ``2a``
+    behind the leading point (eq. 2.17). The input is
+    ``y_w = lateral sin(omega t + xi)``, ``psi = yaw sin(omega t)``, so that a
+    pure lateral motion (``yaw = 0``) can be drawn too.
+
+    Parameters
+    ----------
+    wavelength : float
+        Path wavelength (m).
+    lateral, yaw : float
+        Amplitudes of the lateral (m) and yaw (rad) motion, >= 0.
+    xi : float
+        Phase lead of the lateral motion (rad).
+    x_over_lambda : float
+        The instant, as travelled distance over the wavelength.
+    params : mapping, optional
+        String parameters; default :func:`shimmylib.load_parameters`.
+    history : float, optional
+        Length of the drawn path behind the leading point (m); default ``4a``.
+
+    Returns
+    -------
+    dict
+        ``"x"`` (m, path positions relative to the wheel centre, leading point
+        at ``+a``), ``"y"`` (path, m), ``"y1"``, ``"y2"`` (leading and aft
+        point, m), ``"y_w"`` (m), ``"psi"`` (rad), ``"Fy"`` (N), ``"Mz"`` (N m).
+    """
+    _check_inputs(wavelength, yaw, lateral, xi)
+    st = StringTyre.from_params(_string_params(params))
+    a, s = st.a, st.sigma
+    p = 2j * np.pi / wavelength
+    Y = lateral * np.exp(1j * xi)
+    Y1 = (Y + (s + a) * yaw) / (s * p + 1.0)
+    k = 2.0 * np.pi / wavelength
+    X = x_over_lambda * wavelength  # wheel-centre position on the road
+    L = 4.0 * a if history is None else float(history)
+    x_rel = np.linspace(a - L, a, 200)
+    # the road point at X + x_rel was passed by the leading point when the wheel
+    # centre was at X + x_rel - a
+    path = np.imag(Y1 * np.exp(1j * k * (X + x_rel - a)))
+    y1 = float(np.imag(Y1 * np.exp(1j * k * X)))
+    y2 = float(np.imag(Y1 * np.exp(1j * k * (X - 2 * a))))
+    y_w = float(np.imag(Y * np.exp(1j * k * X)))
+    psi = float(yaw * np.sin(k * X))
+    return {
+        "x": x_rel,
+        "y": path,
+        "y1": y1,
+        "y2": y2,
+        "y_w": y_w,
+        "psi": psi,
+        "Fy": st.c_v * (0.5 * (y1 + y2) - y_w),
+        "Mz": st.c_beta * ((y1 - y2) / (2 * a) - psi),
+    }

@@ -362,7 +362,7 @@ def _newton(
     x: np.ndarray,
     tol: float,
     max_iter: int,
-    dense_max: int = 160,
+    dense_max: int = 48,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Newton on omega D x - f(x, u) = 0 for a batch; returns x, ok, iterations, messages.
 
