@@ -150,6 +150,8 @@ class _Numeric:
 
 def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Solve M y = b with M (n, n, *batch) and b (n, *batch) or (n, k, *batch)."""
+    if M.shape[0] == 1:
+        return b / (M[0, 0] if b.ndim == M.ndim - 1 else M[0])
     if M.ndim == 2:
         return np.linalg.solve(M, b)
     Mb = np.moveaxis(M, (0, 1), (-2, -1))
@@ -264,6 +266,11 @@ class TrailingWheel(ODE):
     def jac_params(self, x, p=None) -> np.ndarray:
         """df/dp for every parameter at once: (n, n_params), columns as ``self.params``."""
         return self._jacs(np.asarray(x, dtype=float), self._P(p))[1]
+
+    def ivp_functions(self, p=None, u=None):
+        """``(fun(t, x), jac(t, x))`` for :func:`scipy.integrate.solve_ivp`, parameters fixed."""
+        P = self._P(p)
+        return (lambda t, x: self._rhs(x, P)), (lambda t, x: self._jacs(x, P)[0])
 
     # -- structure and outputs ------------------------------------------------------
     def structure(self, p=None) -> dict[str, np.ndarray]:
@@ -380,14 +387,16 @@ class TyreOnly:
         u = np.asarray(u, dtype=float)
         if u.shape[0] != len(INPUT_NAMES):
             raise ValueError(f"u must have {len(INPUT_NAMES)} rows {INPUT_NAMES}, got {u.shape}")
+        if x.ndim == 1 and u.ndim == 1:
+            return np.concatenate([x, u]), ()
         batch = np.broadcast_shapes(x.shape[1:], u.shape[1:])
         x = np.broadcast_to(x, x.shape[:1] + batch)
         u = np.broadcast_to(u, u.shape[:1] + batch)
         return np.concatenate([x, u]), batch
 
-    def _eval(self, x, u, p):
+    def _eval(self, x, u, p, P=None):
         num, mod = self._num, self._mod
-        P = self._P(p)
+        P = self._P(p) if P is None else P
         X, _ = self._xu(x, u)
         nq = num.nq
         T = num.tyre(X, P, grad=False)
@@ -418,10 +427,18 @@ class TyreOnly:
         out["Fy"], out["Mz"] = load[0], load[1]
         return out
 
-    def jacobians(self, x, u, p=None):
+    def ivp_functions(self, p=None, u=None):
+        """``(fun(t, x), jac(t, x))`` for solve_ivp with input ``u(t)``, parameters fixed."""
+        P = self._P(p)
+        return (
+            (lambda t, x: self._eval(x, u(t), None, P)[0]),
+            (lambda t, x: self.jacobians(x, u(t), None, P)[0]),
+        )
+
+    def jacobians(self, x, u, p=None, P=None):
         """Exact ``(A, B, C, D)``: d(xdot)/dx, d(xdot)/du, d(load)/dx, d(load)/du."""
         num, mod = self._num, self._mod
-        P = self._P(p)
+        P = self._P(p) if P is None else P
         X, batch = self._xu(x, u)
         nq, nx = num.nq, len(self.states)
         T, T_X, _ = num.tyre(X, P, grad=True)

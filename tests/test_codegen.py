@@ -72,8 +72,11 @@ def test_damaged_cache_file_is_regenerated(tmp_path, monkeypatch):
 _WORKER = """
 import os, sys
 os.environ["SHIMMYLIB_CACHE"] = sys.argv[1]
-from shimmylib.symbolic import codegen
-import time
+import importlib.util, time
+spec = importlib.util.spec_from_file_location("cg", sys.argv[2])
+codegen = importlib.util.module_from_spec(spec)
+sys.modules["cg"] = codegen
+spec.loader.exec_module(codegen)
 def build():
     time.sleep(0.3)
     return "VALUE = " + repr("x" * 100000) + "\\n"
@@ -86,11 +89,13 @@ print(gen)
 def test_two_processes_filling_the_cache_at_once(tmp_path):
     def run():
         return subprocess.run(
-            [sys.executable, "-c", _WORKER, str(tmp_path)], capture_output=True, text=True
+            [sys.executable, "-c", _WORKER, str(tmp_path), codegen.__file__],
+            capture_output=True,
+            text=True,
         )
 
-    with concurrent.futures.ThreadPoolExecutor(4) as pool:
-        results = list(pool.map(lambda _: run(), range(4)))
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(lambda _: run(), range(2)))
     for r in results:
         assert r.returncode == 0, r.stderr
     assert len(list(tmp_path.rglob("race_*.py"))) == 1

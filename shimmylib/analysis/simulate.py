@@ -1,0 +1,205 @@
+"""Time simulation of any model: scipy's ``solve_ivp`` with the exact Jacobian.
+
+The contact patch (0.01 kg on a 1.2e5 N/m carcass spring) makes the models
+stiff, so the default method is Radau with the model's analytic Jacobian.
+Events and outputs are named. A run that stops before its end (a failed
+step, a state that blows up, a terminal event) is reported in plain words
+with the time reached; with ``check=True`` a failure raises
+:class:`SimulationError`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+__all__ = ["SimulationError", "SimulationResult", "simulate"]
+
+STIFF_METHODS = ("Radau", "BDF", "LSODA")
+
+
+class SimulationError(RuntimeError):
+    """A simulation that did not reach the end of its time span."""
+
+
+@dataclass
+class SimulationResult:
+    """The outcome of :func:`simulate`.
+
+    Attributes
+    ----------
+    t : ndarray (m,)
+        Output times (s).
+    x : ndarray (n, m)
+        States at those times.
+    states : list of str
+    outputs : dict name -> ndarray (m,)
+        Named outputs of the model at every time (forces, slips, deg, mm).
+    events : dict name -> ndarray
+        Times at which each named event occurred.
+    completed : bool
+        True if the run reached the end of ``t_span``.
+    t_reached : float
+    message : str
+    sol : OdeSolution or None
+        Dense output when requested.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    states: list[str]
+    outputs: dict[str, np.ndarray] = field(default_factory=dict)
+    events: dict[str, np.ndarray] = field(default_factory=dict)
+    completed: bool = True
+    t_reached: float = 0.0
+    message: str = ""
+    sol: object = None
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """A state or an output by name."""
+        if name in self.states:
+            return self.x[self.states.index(name)]
+        if name in self.outputs:
+            return self.outputs[name]
+        raise KeyError(
+            f"{name!r} is neither a state ({', '.join(self.states)}) nor an output "
+            f"({', '.join(self.outputs)})"
+        )
+
+    def to_frame(self):
+        """A pandas DataFrame indexed by time, states and outputs as columns."""
+        import pandas as pd
+
+        data = {s: self.x[i] for i, s in enumerate(self.states)}
+        data.update({k: np.broadcast_to(v, self.t.shape) for k, v in self.outputs.items()})
+        return pd.DataFrame(data, index=pd.Index(self.t, name="t"))
+
+    def __repr__(self) -> str:
+        state = "completed" if self.completed else f"stopped at t = {self.t_reached:.6g} s"
+        ev = ", ".join(f"{k}: {len(v)}" for k, v in self.events.items())
+        return f"<SimulationResult: {len(self.t)} points, {state}{'; events ' + ev if ev else ''}>"
+
+
+def _event(fn: Callable, name: str, terminal: bool, direction: float) -> Callable:
+    def ev(t, x):
+        return fn(t, x)
+
+    ev.terminal = terminal
+    ev.direction = direction
+    ev.__name__ = name
+    return ev
+
+
+def simulate(
+    model,
+    x0,
+    t_span: tuple[float, float],
+    *,
+    params: Mapping[str, float] | None = None,
+    u: Callable[[float], np.ndarray] | None = None,
+    method: str = "Radau",
+    t_eval=None,
+    events: Mapping[str, Callable | tuple] | None = None,
+    rtol: float = 1e-8,
+    atol: float | np.ndarray = 1e-10,
+    max_step: float = np.inf,
+    blowup: float = 1e3,
+    dense_output: bool = False,
+    check: bool = True,
+) -> SimulationResult:
+    """Integrate a model over ``t_span`` with its exact Jacobian.
+
+    Parameters
+    ----------
+    model : TrailingWheel or TyreOnly
+        A :func:`shimmylib.trailing_wheel` system (autonomous) or a
+        :func:`shimmylib.tyre_only` tyre, which then needs the input ``u``.
+    x0 : array_like (n,)
+        Initial state.
+    t_span : (t0, t1)
+    params : mapping, optional
+        Parameters (default: the model's own).
+    u : callable, optional
+        ``u(t) -> (6,)`` wheel-centre motion for a tyre-only model.
+    method : {"Radau", "BDF", "LSODA"} or any solve_ivp method
+        Stiff methods get the analytic Jacobian.
+    t_eval : array_like, optional
+    events : mapping name -> callable or (callable, terminal, direction)
+        ``g(t, x)``; zero crossings are reported under their names.
+    rtol, atol, max_step : solver tolerances.
+    blowup : float
+        The run stops (and reports) when any state exceeds this magnitude.
+    dense_output : bool
+    check : bool
+        Raise :class:`SimulationError` when the run does not reach ``t1`` for
+        any reason other than a terminal user event.
+
+    Returns
+    -------
+    SimulationResult
+    """
+    x0 = np.asarray(x0, dtype=float)
+    states = list(model.states)
+    if x0.shape != (len(states),):
+        raise ValueError(
+            f"x0 must have {len(states)} entries ({', '.join(states)}), got {x0.shape}"
+        )
+    p = dict(model.params) if params is None else dict(model.params, **dict(params))
+    tyre_only = hasattr(model, "rhs")
+    if tyre_only and u is None:
+        raise ValueError("a tyre-only model needs the wheel-centre motion u(t)")
+    fun, jac = model.ivp_functions(p, u)
+
+    names: list[str] = []
+    ev_list = []
+    for name, spec in (events or {}).items():
+        fn, terminal, direction = (spec, False, 0.0) if callable(spec) else spec
+        names.append(name)
+        ev_list.append(_event(fn, name, terminal, direction))
+    blow = _event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0)
+    ev_list.append(blow)
+    kwargs = {"jac": jac} if method in STIFF_METHODS else {}
+    with np.errstate(all="ignore"):
+        sol = solve_ivp(
+            fun, t_span, x0, method=method, t_eval=t_eval, events=ev_list, rtol=rtol,
+            atol=atol, max_step=max_step, dense_output=dense_output, **kwargs,
+        )  # fmt: skip
+    t_reached = float(sol.t[-1]) if sol.t.size else float(t_span[0])
+    events_out = {n: np.asarray(sol.t_events[i]) for i, n in enumerate(names)}
+    blew = len(sol.t_events[-1]) > 0
+    finite = bool(np.all(np.isfinite(sol.y)))
+    user_stop = sol.status == 1 and not blew
+    completed = sol.status == 0 and finite
+    if blew:
+        message = (
+            f"the run blew up: a state exceeded {blowup:g} at t = {sol.t_events[-1][0]:.6g} s "
+            f"(of {t_span[1]:g} s)"
+        )
+    elif not finite:
+        message = f"the states became non-finite near t = {t_reached:.6g} s (of {t_span[1]:g} s)"
+    elif sol.status == -1:
+        message = f"the solver failed at t = {t_reached:.6g} s (of {t_span[1]:g} s): {sol.message}"
+    elif user_stop:
+        stop = [n for i, n in enumerate(names) if len(sol.t_events[i])]
+        message = f"stopped by event {', '.join(stop)} at t = {t_reached:.6g} s"
+    else:
+        message = f"reached t = {t_reached:.6g} s"
+    if check and not completed and not user_stop:
+        raise SimulationError(message)
+    ok = np.all(np.isfinite(sol.y), axis=0)
+    t, x = sol.t[ok], sol.y[:, ok]
+    outputs: dict[str, np.ndarray] = {}
+    if t.size:
+        if tyre_only:
+            U = np.stack([np.asarray(u(ti), dtype=float) for ti in t], axis=1)
+            outputs = model.outputs(x, U, p)
+        else:
+            outputs = model.outputs(x, p)
+    return SimulationResult(
+        t=t, x=x, states=states, outputs=outputs, events=events_out,
+        completed=completed, t_reached=t_reached, message=message,
+        sol=sol.sol if dense_output else None,
+    )  # fmt: skip

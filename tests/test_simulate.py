@@ -1,0 +1,56 @@
+"""The time simulation helper: exact Jacobian, named events and outputs, clear failures."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shimmylib.analysis.simulate import SimulationError, simulate
+from shimmylib.models import trailing_wheel, tyre_only
+
+
+def test_stable_run_completes_with_named_outputs_and_events():
+    sys_ = trailing_wheel("mc")
+    p = dict(sys_.params, e=0.6)  # e > sigma: stable (Sec. 5.1)
+    x0 = sys_.equilibrium.copy()
+    x0[0] = np.radians(1.0)
+    res = simulate(
+        sys_, x0, (0.0, 0.3), params=p, events={"psi_zero": lambda t, x: x[0]},
+        t_eval=np.linspace(0, 0.3, 301), rtol=1e-6, atol=1e-9,
+    )  # fmt: skip
+    assert res.completed and res.t_reached == pytest.approx(0.3)
+    assert res["psi_deg"][0] == pytest.approx(1.0)
+    assert len(res.events["psi_zero"]) >= 1
+    assert set(res.to_frame().columns) >= {"psi", "Fy", "Mz", "alpha"}
+    assert abs(res["psi_deg"][-1]) < 0.5
+
+
+def test_a_run_that_blows_up_reports_the_time_it_reached():
+    sys_ = trailing_wheel("m")
+    p = dict(sys_.params, d_psi=-200.0, zeta_s=0.0)  # negative yaw damping: grows for ever
+    x0 = sys_.equilibrium.copy()
+    x0[0] = 1e-3
+    with pytest.raises(SimulationError, match=r"blew up.*t = "):
+        simulate(sys_, x0, (0.0, 5.0), params=p, blowup=10.0, rtol=1e-6)
+    res = simulate(sys_, x0, (0.0, 5.0), params=p, blowup=10.0, check=False, rtol=1e-6)
+    assert not res.completed and res.t_reached < 5.0 and "blew up" in res.message
+
+
+def test_terminal_event_stops_without_error():
+    sys_ = trailing_wheel("mc")
+    x0 = sys_.equilibrium.copy()
+    x0[0] = np.radians(1.0)
+    res = simulate(
+        sys_, x0, (0.0, 1.0), events={"psi_zero": (lambda t, x: x[0], True, -1.0)}, rtol=1e-6
+    )
+    assert not res.completed and res.t_reached < 1.0 and "psi_zero" in res.message
+
+
+def test_tyre_only_needs_an_input():
+    with pytest.raises(ValueError, match="u\\(t\\)"):
+        simulate(tyre_only("m"), np.zeros(1), (0.0, 0.1))
+
+
+def test_bad_initial_state_is_refused():
+    with pytest.raises(ValueError, match="x0 must have"):
+        simulate(trailing_wheel("m"), np.zeros(2), (0.0, 0.1))
