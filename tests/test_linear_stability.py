@@ -140,3 +140,19 @@ def test_bad_input():
         eigenvalues("kluiters", False, V=np.array([10.0, 0.0]))
     with pytest.raises(ValueError, match="sigma_string must be positive"):
         eigenvalues("straight_tangent", False, sigma_string=-0.1)
+
+
+def test_hurwitz_vs_eigenvalues_with_damping():
+    """The machinery is general: with yaw and lateral damping the (unfactored)
+    Lienard-Chipart conditions still agree with the eigenvalues."""
+    E, K = np.meshgrid(np.linspace(-0.6, 0.7, 131), np.linspace(1e3, 80e3, 40))
+    d = {"d_psi": 8.0}
+    lam = eigenvalues("straight_tangent", False, e=E, k_psi=K, **d)
+    h = hurwitz_stable(False, damping=True, e=E, k_psi=K, **d)
+    assert _agree_off_boundary(lam, h) <= 0.001 * E.size
+    assert not np.array_equal(h, hurwitz_stable(False, e=E, k_psi=K))  # damping matters
+    E, K = np.meshgrid(np.linspace(-0.15, 0.6, 76), np.linspace(1e3, 100e3, 50))
+    d = {"d_psi": 5.0, "d_y": 200.0, "V": from_kmh(80.0)}
+    lam = eigenvalues("straight_tangent", True, e=E, k_psi=K, **d)
+    h = hurwitz_stable(True, damping=True, e=E, k_psi=K, **d)
+    assert _agree_off_boundary(lam, h) <= 0.001 * E.size

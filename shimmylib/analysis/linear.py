@@ -292,15 +292,29 @@ def hurwitz_stable(
     lateral: bool = False,
     params: Mapping[str, float] | None = None,
     tyre: str = "straight_tangent",
+    damping: bool = False,
     **grid: npt.ArrayLike,
 ) -> np.ndarray:
     """Stability from the symbolically derived Lienard-Chipart conditions.
 
-    Damping ``d_psi``, ``d_y`` is set to zero (the case of eqs. 2.29 and
-    2.31). Returns a boolean array over the grid: all conditions positive.
+    Parameters
+    ----------
+    lateral, params, **grid
+        As :func:`eigenvalues`.
+    tyre : str
+        ``"straight_tangent"`` (default) or ``"kluiters"``.
+    damping : bool
+        ``False``: damping ``d_psi``, ``d_y`` set to zero, the case of
+        eqs. 2.29 and 2.31. ``True``: the conditions of the damped system,
+        with the damping values of ``params``/``grid``.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        All conditions positive, per grid point.
     """
     _check_tyre(tyre)
-    cond = hurwitz_conditions(tyre, lateral, True)
+    cond = hurwitz_conditions(tyre, lateral, not damping)
     vals = symbol_values(params, **grid)
     out = _evaluate(tuple(cond.values()), vals)
     return np.logical_and.reduce([c > 0 for c in out])

@@ -49,30 +49,32 @@ def hurwitz_determinants(poly: sp.Poly | Sequence, factor: bool = True) -> list[
     poly : sympy.Poly or sequence
         The polynomial or its coefficients.
     factor : bool
-        Return the determinants factored (readable; the default).
+        Return the determinants factored (readable; the default). Otherwise
+        they are returned as computed, unexpanded, which is much faster for
+        large symbolic polynomials and fine for numerical evaluation.
     """
     H = hurwitz_matrix(poly)
     n = H.shape[0]
     out = []
     for k in range(1, n + 1):
         d = H[:k, :k].det(method="berkowitz")
-        out.append(sp.factor(d) if factor else sp.expand(d))
+        out.append(sp.factor(d) if factor else d)
     return out
 
 
-def lienard_chipart(poly: sp.Poly | Sequence) -> dict[str, sp.Expr]:
+def lienard_chipart(poly: sp.Poly | Sequence, factor: bool = True) -> dict[str, sp.Expr]:
     """Lienard-Chipart conditions: all returned expressions must be positive.
 
     Returns ``{"a_n": ..., "a_(n-2)": ..., "Delta_(n-1)": ..., "Delta_(n-3)": ...}``
-    (coefficients and determinants factored). Requires ``a0 > 0``.
+    (factored if ``factor``). Requires ``a0 > 0``.
     """
     c = _coeffs(poly)
     n = len(c) - 1
-    dets = hurwitz_determinants(c)
+    dets = hurwitz_determinants(c, factor=factor)
     out: dict[str, sp.Expr] = {}
     for k in range(n, -1, -2):
         if k > 0:
-            out[f"a_{k}"] = sp.factor(c[k])
+            out[f"a_{k}"] = sp.factor(c[k]) if factor else c[k]
     for k in range(n - 1, 0, -2):
         out[f"Delta_{k}"] = dets[k - 1]
     return out

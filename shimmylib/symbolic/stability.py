@@ -34,14 +34,16 @@ def hurwitz_conditions(
         Yaw only or yaw and lateral.
     undamped : bool
         Set ``d_psi = d_y = 0`` (the case of eqs. 2.29 and 2.31) before
-        forming the determinants.
+        forming the determinants; the conditions are then factored. With
+        damping they are left unfactored (factoring the fourth determinant of
+        the yaw-and-lateral case takes minutes) - fine for evaluation.
     """
     poly = characteristic_polynomial(tyre, lateral)
     c = poly.all_coeffs()
     if undamped:
         zero = {SYMBOLS["d_psi"]: 0, SYMBOLS["d_y"]: 0}
         c = [sp.expand(x.subs(zero)) for x in c]
-    return lienard_chipart(c)
+    return lienard_chipart(c, factor=undamped)
 
 
 def _factors_with(expr: sp.Expr, sym: sp.Symbol) -> list[sp.Expr]:
