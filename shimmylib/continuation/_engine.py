@@ -92,6 +92,33 @@ class Factor:
             return self.lu.solve(b)
         return sla.lu_solve(self.lu, b, check_finite=False)
 
+    def det_sign(self) -> float:
+        """Sign of the determinant, from the LU factors and permutation parities."""
+        if self.sparse:
+            d = self.lu.U.diagonal()
+            sign = np.prod(np.sign(d)) * _parity(self.lu.perm_r) * _parity(self.lu.perm_c)
+        else:
+            lu, piv = self.lu
+            sign = np.prod(np.sign(np.diag(lu))) * (-1.0) ** np.sum(piv != np.arange(piv.size))
+        return float(sign)
+
+
+def _parity(perm: np.ndarray) -> float:
+    """+1 for an even permutation, -1 for an odd one.
+
+    Counts cycles by pointer doubling: after k rounds each element carries the
+    smallest index among 2^k successors on its cycle.
+    """
+    perm = np.asarray(perm, dtype=np.intp)
+    n = perm.size
+    lab = np.arange(n)
+    jump = perm.copy()
+    for _ in range(int(np.ceil(np.log2(max(n, 2)))) + 1):
+        lab = np.minimum(lab, lab[jump])
+        jump = jump[jump]
+    cycles = np.count_nonzero(lab == np.arange(n))
+    return -1.0 if (n - cycles) % 2 else 1.0
+
 
 class Problem:
     """Interface of a continuation problem (see the module docstring)."""

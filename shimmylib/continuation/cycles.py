@@ -82,6 +82,7 @@ class CycleProblem(Problem):
             for v in user_points.get(name, [])
         ]
         self.events = [
+            Event("BP", "bp_sign", "bp_sign"),
             Event("LPC", "lpc", "lpc"),
             Event("PD", "pd", "pd"),
             Event("NS", "ns_count", "ns", mode="count"),
@@ -187,7 +188,23 @@ class CycleProblem(Problem):
             (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
             shape=(self.nvar, self.nvar),
         )
-        return Factor(A)
+        fac = Factor(A)
+        self._last_factor = (y.tobytes(), fac)
+        return fac
+
+    def _bp_sign(self, y: np.ndarray, t: np.ndarray) -> float:
+        """Sign of det [[G_y], [w t]]: flips at branch points of cycles.
+
+        The factor just used for the tangent at y has the previous tangent as its
+        border; det is linear in the border row and vanishes for rows orthogonal to
+        t, so its sign agrees as long as the two tangents point the same way.
+        """
+        last = getattr(self, "_last_factor", None)
+        if last is not None and last[0] == y.tobytes():
+            return last[1].det_sign()
+        if self.ref_du is None:
+            self.set_reference(y)
+        return self.factor(y, self.weights * t).det_sign()
 
     # ------------------------------------------------------------ data per point
     def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
@@ -204,6 +221,10 @@ class CycleProblem(Problem):
             "ns_count": int(np.sum(np.abs(upper) > 1.0)),
             "ns": float(np.prod(np.abs(upper) - 1.0)) if upper.size else np.nan,
         }
+        if any(ev.kind == "BP" for ev in self.events):
+            # Undefined on the zero-amplitude orbit at a Hopf point (no phase condition).
+            zero = np.max(amax - amin) <= 1e-12 * (1 + np.max(np.abs(amax)))
+            tests["bp_sign"] = np.nan if zero else self._bp_sign(y, t)
         stable = bool(rest.size == 0 or np.max(np.abs(rest)) < 1.0)
         return {
             "tests": tests,
@@ -260,6 +281,11 @@ class CycleProblem(Problem):
             k = int(np.argmin(np.abs(rest + 1.0)))
             if abs(rest[k] + 1.0) > 1e-4:
                 return None
+            rec.extra["multiplier"] = float(rest[k].real)
+        elif kind == "BP":
+            k = int(np.argmin(np.abs(rest - 1.0)))
+            if abs(rest[k] - 1.0) > 1e-4:
+                return None  # no second multiplier at +1: not a branch point of cycles
             rec.extra["multiplier"] = float(rest[k].real)
         elif kind == "NS":
             up = rest[rest.imag > 1e-6]

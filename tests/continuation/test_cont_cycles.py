@@ -298,3 +298,21 @@ def test_cycles_with_parameters_of_very_different_scales():
     r_exact = L * np.sqrt((df.Fz - 4000.0) / 1000.0)
     assert np.max(np.abs(df.max_x0 - r_exact)) < 1e-12
     assert sys.params == {"Fz": 3000.0, "e": 0.1}
+
+
+def test_branch_point_of_cycles_pitchfork():
+    """w' = s w - w^3 on a unit cycle: the symmetric cycle (w = 0) has a pitchfork of
+    cycles at s = 0 (a second multiplier crosses +1 without a fold)."""
+
+    def f(x, p):
+        g = 1 - x[0] ** 2 - x[1] ** 2
+        return np.array([g * x[0] - x[1], g * x[1] + x[0], p["s"] * x[2] - x[2] ** 3])
+
+    sys = cont.ODE(f, {"s": -0.4})
+    t = np.linspace(0, 2 * np.pi, 40)
+    X = np.column_stack([np.cos(t), np.sin(t), 0 * t])
+    lc = cont.cycles(sys, (t, X), "s", (-0.4, 0.4))
+    (bp,) = lc.of_kind("BP")
+    assert abs(bp.params["s"]) < 1e-10
+    assert not lc.of_kind("LPC") and not lc.of_kind("PD") and not lc.of_kind("NS")
+    assert lc.points.stable[lc.points.s < 0].all() and not lc.points.stable[lc.points.s > 0].any()
