@@ -316,3 +316,44 @@ def test_branch_point_of_cycles_pitchfork():
     assert abs(bp.params["s"]) < 1e-10
     assert not lc.of_kind("LPC") and not lc.of_kind("PD") and not lc.of_kind("NS")
     assert lc.points.stable[lc.points.s < 0].all() and not lc.points.stable[lc.points.s > 0].any()
+
+
+def test_isola_of_cycles_closes_on_itself():
+    """g = 1 - mu^2 - (r^2 - 2)^2: cycles r^2 = 2 +- sqrt(1 - mu^2), folds at mu = +-1."""
+
+    def f(x, p):
+        r2 = x[0] ** 2 + x[1] ** 2
+        g = 1 - p["mu"] ** 2 - (r2 - 2) ** 2
+        return np.array([g * x[0] - x[1], g * x[1] + x[0]])
+
+    sys = cont.ODE(f, {"mu": 0.0})
+    t = np.linspace(0, 2 * np.pi, 40)
+    r = np.sqrt(3.0)
+    # ntst=80: at the default 40 the collocation error of r^2 on this orbit is ~1e-10.
+    X = np.column_stack([r * np.cos(t), r * np.sin(t)])
+    lc = cont.cycles(sys, (t, X), "mu", (-2, 2), ntst=80)
+    assert lc.stop_reason.startswith("backward: closed on itself") or lc.stop_reason.startswith(
+        "closed on itself"
+    )
+    lpcs = lc.of_kind("LPC")
+    assert sorted(round(s.params["mu"], 9) for s in lpcs) == [-1.0, 1.0]
+    for s in lpcs:
+        assert abs(abs(s.params["mu"]) - 1) < 1e-10
+    df = lc.points
+    r2 = df.max_x0**2
+    assert np.max(np.abs((r2 - 2) ** 2 + df.mu**2 - 1)) < 1e-10
+    assert df.stable[r2 > 2.01].all() and not df.stable[r2 < 1.99].any()
+
+
+def test_branch_ends_with_reason_when_newton_fails():
+    # The model is undefined beyond mu = 0.5 (NaN): the branch stops and keeps its points.
+    def f(x, p):
+        with np.errstate(invalid="ignore"):
+            return np.array([p["mu"] - x[0] + 0 * np.sqrt(0.5 - p["mu"])])
+
+    sys = cont.ODE(f, {"mu": 0.0})
+    eq = cont.equilibria(sys, [0.0], "mu", (0.0, 1.0), ds_min=1e-6)
+    assert "step size fell below ds_min" in eq.stop_reason
+    assert "Newton did not converge" in eq.stop_reason
+    assert 0.49 < eq.points.mu.max() <= 0.5 and len(eq.points) > 10
+    assert (eq.points.residual < 1e-12).all()
