@@ -357,3 +357,15 @@ def test_branch_ends_with_reason_when_newton_fails():
     assert "Newton did not converge" in eq.stop_reason
     assert 0.49 < eq.points.mu.max() <= 0.5 and len(eq.points) > 10
     assert (eq.points.residual < 1e-12).all()
+
+
+def test_restart_cycles_from_a_cycle_point_in_another_parameter():
+    sys = bautin(1.0)
+    eq = cont.equilibria(sys, [0.0, 0.0], "b1", (-0.5, 0.5))
+    lc = cont.cycles(sys, eq.of_kind("H")[0], "b1", (-0.5, 0.5), user_points={"b1": [-0.2]})
+    outer = max(lc.of_kind("UZ"), key=lambda s: s.data["orbit"].U[:, 0].max())
+    lc2 = cont.cycles(sys, outer, "b2", (0.95, 2.0))
+    df = lc2.points
+    r2 = df.max_x**2
+    assert np.max(np.abs(df.b1 + df.b2 * r2 - r2**2)) < 1e-10
+    assert (df.b1 == -0.2).all() and df.b2.min() <= 0.95 and df.b2.max() == 2.0
