@@ -1,10 +1,14 @@
 """shimmylib: tyre models and shimmy analysis, after S. Ran (2016).
 
 The public face of the package. Models, solvers and plotting live in their own
-modules; this file only re-exports the entry points a user needs.
+modules; this file only re-exports the entry points a user needs. The heavier
+ones (symbolic models, continuation, energy) load on first use, so that
+``import shimmylib`` stays quick.
 """
 
 from __future__ import annotations
+
+import importlib
 
 from . import units
 from .parameters import (
@@ -17,26 +21,68 @@ from .parameters import (
 from .tyres.magic_formula import (
     cornering_stiffness,
     magic_formula,
+    magic_formula_terms,
     pneumatic_trail,
     turn_slip_factors,
 )
-from .tyres.string import string_transfer
+from .tyres.string import (
+    StringTyre,
+    a_over_lambda_to_s_over_V,
+    simulate_von_schlippe,
+    steady_state_stiffnesses,
+    string_transfer,
+    tyre_state_space,
+)
 from .tyres.tir import TirError, read_tir
 
 __version__ = "0.1.0"
 
+# name -> module that defines it; imported when first asked for
+_LAZY = {
+    "trailing_wheel": "shimmylib.models",
+    "tyre_only": "shimmylib.models",
+    "shimmy_energy": "shimmylib.analysis.energy",
+    "eigenvalues": "shimmylib.analysis.linear",
+    "stability_map": "shimmylib.analysis.linear",
+    "mode_properties": "shimmylib.analysis.linear",
+    "hurwitz_stable": "shimmylib.analysis.linear",
+    "von_schlippe_eigenvalues": "shimmylib.analysis.linear",
+    "continuation": "shimmylib.continuation",
+    "symbolic": "shimmylib.symbolic",
+}
+
 __all__ = [
     "ParameterError",
     "ParameterSet",
+    "StringTyre",
+    "TirError",
     "UnknownParameterError",
+    "a_over_lambda_to_s_over_V",
+    "cornering_stiffness",
     "load_model_table",
     "load_parameters",
-    "TirError",
-    "cornering_stiffness",
     "magic_formula",
+    "magic_formula_terms",
     "pneumatic_trail",
     "read_tir",
+    "simulate_von_schlippe",
+    "steady_state_stiffnesses",
     "string_transfer",
     "turn_slip_factors",
+    "tyre_state_space",
     "units",
+    *_LAZY,
 ]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        module = importlib.import_module(_LAZY[name])
+        value = module if module.__name__.endswith("." + name) else getattr(module, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'shimmylib' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
