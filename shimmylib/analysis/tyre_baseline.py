@@ -25,6 +25,8 @@ from ..parameters import load_parameters
 from ..tyres.magic_formula import magic_formula
 
 __all__ = [
+    "belt_frequencies",
+    "k_cpsi_from_total",
     "StepResponse",
     "step_responses",
     "relaxation_length",
@@ -310,3 +312,56 @@ def tune_stiffness(
     else:
         best = grid[i] - vals[i] * (grid[i + 1] - grid[i]) / (vals[i + 1] - vals[i])
     return float(np.exp(best))
+
+
+def belt_frequencies(params: Mapping[str, float] | None = None) -> dict[str, float]:
+    """Natural frequencies of the rigid ring's belt with the rim fixed (Appendix II), in Hz.
+
+    The mass and stiffness matrices are taken from the derived rigid ring
+    equations (:func:`shimmylib.tyre_only`, model mctr) linearised at rest,
+    with the wheel fixed, the belt not rotating and free of the road (contact
+    patch mass, inertia and residual stiffnesses set to zero). Each mode is
+    named after the belt coordinate that dominates it.
+
+    Returns
+    -------
+    dict
+        ``{"lateral": f_y, "yaw": f_psi, "camber": f_gamma}``.
+    """
+    import scipy.linalg
+
+    model = _model("mctr")
+    p = dict(model.params if params is None else {k: params[k] for k in model.params})
+    p.update(m_c=0.0, I_cz=0.0, k_cy=0.0, k_cpsi=0.0, d_cy=0.0, d_cpsi=0.0, V=1e-9)
+    names = model._num.param_names
+    P = np.array([p[k] for k in names])
+    nq = model._num.nq
+    X = np.zeros(len(model.states) + 6 + 2)
+    with np.errstate(all="ignore"):
+        M, _F, _MX, _MP, F_XT, _FP = model._mod.dyn_jac(X, P)
+    belt = [model.states.index(n) for n in ("y_b", "psi_b", "gamma_b")]
+    Mb = M[np.ix_(belt, belt)]
+    Kb = -F_XT[:nq][np.ix_(belt, belt)]
+    w2, vec = scipy.linalg.eigh(Kb, Mb)
+    labels = ["lateral", "yaw", "camber"]
+    weight = np.abs(vec) * np.sqrt(np.diag(Mb))[:, None]  # (coordinate, mode)
+    out: dict[str, float] = {}
+    for _ in range(3):  # the largest weights first; a repeated frequency is shared
+        i, k = np.unravel_index(np.argmax(weight), weight.shape)
+        out[labels[i]] = float(np.sqrt(w2[k]) / (2 * np.pi))
+        weight[i, :] = -1.0
+        weight[:, k] = -1.0
+    return {name: out[name] for name in labels}
+
+
+def k_cpsi_from_total(params: Mapping[str, float] | None = None) -> float:
+    """Contact patch yaw stiffness from the total tyre yaw stiffness (eq. II.8), N m/rad.
+
+    The belt and the contact patch yaw springs act in series:
+    ``1/k_psi,tyre = 1/k_bpsi + 1/k_cpsi``.
+    """
+    p = load_parameters() if params is None else params
+    inv = 1.0 / p["k_psi_tyre"] - 1.0 / p["k_bpsi"]
+    if not inv > 0:
+        raise ValueError("the total yaw stiffness must be below the belt's (springs in series)")
+    return 1.0 / inv
