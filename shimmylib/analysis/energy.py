@@ -1000,8 +1000,13 @@ def zero_energy_boundary(
     Wg[:, 0] = W0[0]
     X = [np.repeat(x_origin, nx, axis=0)]
     for j, e in enumerate(etas, start=1):
-        W, xs = solve(np.full(nx, e), xi_, X[-1])
+        x_prev = X[-1] if X[-1].shape[-1] == n_work else fourier_interpolate(X[-1], n_work)
+        W, xs = solve(np.full(nx, e), xi_, x_prev)
         Wg[:, j] = W
+        # where no response was found, keep the last good one as the next warm start
+        if xs.shape[-1] != x_prev.shape[-1]:
+            x_prev = fourier_interpolate(x_prev, xs.shape[-1])
+        xs = np.where(np.isfinite(W)[:, None, None], xs, x_prev)
         X.append(xs)
     grid = np.concatenate([[0.0], etas])
     # brackets: sign changes between neighbours on each ray

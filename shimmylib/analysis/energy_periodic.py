@@ -254,11 +254,12 @@ def _fft_deriv(x: np.ndarray) -> np.ndarray:
     return np.fft.irfft(c, n=N, axis=-1)
 
 
-def _dense_step(G, om, D, rhs):
-    """Newton step with the dense collocation Jacobian (small n N)."""
+def _dense_step(G, om, D, rhs, shift):
+    """Newton step with the dense collocation Jacobian (small n N), plus ``shift * I``."""
     m, n, _, N = G.shape
     idx = np.arange(N)
     J = om[:, None, None] * np.kron(np.eye(n), D)[None, :, :]
+    J = J + shift[:, None, None] * np.eye(n * N)[None]
     J = J.reshape(m, n, N, n, N)
     J[:, :, idx, :, idx] -= G.transpose(3, 0, 1, 2)
     J = J.reshape(m, n * N, n * N)
@@ -277,7 +278,7 @@ def _dense_step(G, om, D, rhs):
     return dz.reshape(m, n, N), bad
 
 
-def _krylov_step(G, om, rhs, rtol=1e-12, maxit=80):
+def _krylov_step(G, om, rhs, shift, rtol=1e-12, maxit=80):
     """Newton step by GMRES, right-preconditioned with the time-averaged Jacobian.
 
     The preconditioner ``omega D - mean(G)`` is block diagonal in Fourier space
@@ -289,7 +290,8 @@ def _krylov_step(G, om, rhs, rtol=1e-12, maxit=80):
     K = N // 2 + 1
     Gbar = G.mean(axis=-1)  # (m, n, n)
     k = np.arange(K)
-    P = 1j * k[None, :, None, None] * om[:, None, None, None] * np.eye(n) - Gbar[:, None]
+    diag = 1j * k[None, :] * om[:, None] + shift[:, None]  # (m, K)
+    P = diag[:, :, None, None] * np.eye(n) - Gbar[:, None]
     bad = np.zeros(m, dtype=bool)
     try:
         Pinv = np.linalg.inv(P)
@@ -308,7 +310,11 @@ def _krylov_step(G, om, rhs, rtol=1e-12, maxit=80):
         return np.fft.irfft(c, n=N, axis=-1)
 
     def op(v):  # J v
-        return om[:, None, None] * _fft_deriv(v) - np.einsum("mijk,mjk->mik", G, v)
+        return (
+            om[:, None, None] * _fft_deriv(v)
+            + shift[:, None, None] * v
+            - np.einsum("mijk,mjk->mik", G, v)
+        )
 
     b = rhs
     beta = np.sqrt(np.sum(b * b, axis=(1, 2)))
@@ -351,7 +357,8 @@ def _krylov_step(G, om, rhs, rtol=1e-12, maxit=80):
     R[:, d, d] = np.where(diag != 0, diag, 1.0)
     y = np.linalg.solve(R, g[:, :j_end, None])[..., 0]
     dx = prec(np.einsum("mj,jmik->mik", y, V[:j_end]))
-    return dx, bad
+    solved = np.abs(g[:, j_end]) <= max(rtol, 1e-8) * np.where(beta > 0, beta, 1.0)
+    return dx, bad, solved
 
 
 def _newton(
@@ -363,11 +370,13 @@ def _newton(
     tol: float,
     max_iter: int,
     dense_max: int = 48,
+    dense_fallback: int = 1200,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Newton on omega D x - f(x, u) = 0 for a batch; returns x, ok, iterations, messages.
 
     The linear systems are solved densely when ``n N <= dense_max`` and by
-    preconditioned GMRES otherwise.
+    preconditioned GMRES otherwise, falling back to the dense solve (up to
+    ``n N <= dense_fallback``) for problems where GMRES does not converge.
     """
     M, n, N = x.shape
     ok = np.zeros(M, dtype=bool)
@@ -375,9 +384,15 @@ def _newton(
     iters = np.zeros(M, dtype=int)
     active = np.ones(M, dtype=bool)
     dense = n * N <= dense_max
+    # pseudo-transient continuation: J + shift I (shift > 0) where plain Newton stalls
+    shift = np.zeros(M)
+    s_ref = np.zeros(M)
 
     def residual(xx, ff, om):
         return om[:, None, None] * _fft_deriv(xx) - ff
+
+    def norm(v):
+        return np.abs(v).reshape(v.shape[0], -1).max(axis=1)
 
     f = ev.rhs(x, u)
     R = residual(x, f, omega)
@@ -385,29 +400,33 @@ def _newton(
         a = np.flatnonzero(active)
         if a.size == 0:
             break
-        xa, ua, fa, Ra, om = x[a], u[:, a], f[a], R[a], omega[a]
+        xa, ua, fa, Ra, om, sh = x[a], u[:, a], f[a], R[a], omega[a], shift[a]
         G = ev.jac(xa, ua, fa)  # (m, n, n, N)
         if dense:
-            dx, bad = _dense_step(G, om, D, -Ra)
+            dx, bad = _dense_step(G, om, D, -Ra, sh)
         else:
-            dx, bad = _krylov_step(G, om, -Ra)
+            dx, bad, solved = _krylov_step(G, om, -Ra, sh)
+            # GMRES stalls when the Jacobian varies strongly over the period:
+            # those problems get the dense step (if it fits)
+            retry = np.flatnonzero(~solved & ~bad)
+            if retry.size and n * N <= dense_fallback:
+                dx[retry], bad[retry] = _dense_step(G[retry], om[retry], D, -Ra[retry], sh[retry])
         dz = dx.reshape(a.size, n * N)
         # a (near-)singular Jacobian: no isolated periodic response
         bad |= ~np.all(np.isfinite(dz), axis=1)
         dz[bad] = 0.0
         dx = dz.reshape(a.size, n, N)
-        # backtracking on the residual norm
-        r0 = np.abs(Ra).reshape(a.size, -1).max(axis=1)
-        fs0 = np.abs(fa).reshape(a.size, -1).max(axis=1) + om * np.abs(_fft_deriv(xa)).reshape(
-            a.size, -1
-        ).max(axis=1)
+        r0 = norm(Ra)
+        fs0 = norm(fa) + om * norm(_fft_deriv(xa))
         lam = np.ones(a.size)
         xn = xa + dx
         fn = ev.rhs(xn, ua)
         Rn = residual(xn, fn, om)
-        for _ in range(10):
-            rn = np.abs(Rn).reshape(a.size, -1).max(axis=1)
-            worse = (~np.isfinite(rn) | (rn > r0)) & ~bad & (r0 > 1e-13 * fs0)
+        newton = sh == 0
+        # Newton mode: backtracking on the residual norm
+        for _ in range(6):
+            rn = norm(Rn)
+            worse = newton & (~np.isfinite(rn) | (rn > r0)) & ~bad & (r0 > 1e-13 * fs0)
             if not worse.any():
                 break
             lam[worse] *= 0.5
@@ -415,15 +434,39 @@ def _newton(
             fw = ev.rhs(xn[worse], ua[:, worse])
             fn[worse] = fw
             Rn[worse] = residual(xn[worse], fw, om[worse])
+        rn = norm(Rn)
+        # stalled Newton -> switch to pseudo-transient continuation from here
+        stalled = newton & ~bad & ((lam < 0.2) | ~np.isfinite(rn))
+        scale = 1.0 * om
+        # PTC mode: accept unless the residual explodes; adapt the shift (SER)
+        ptc = ~newton & ~bad
+        reject = ptc & (~np.isfinite(rn) | (rn > 10.0 * r0))
+        keep = ~reject
+        xn[reject], fn[reject], Rn[reject] = xa[reject], fa[reject], Ra[reject]
+        new_shift = sh.copy()
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ser = np.where(r0 > 0, rn / r0, 1.0)
+        new_shift[ptc & keep] = sh[ptc & keep] * np.clip(ser[ptc & keep], 0.05, 2.0)
+        new_shift[reject] = sh[reject] * 10.0
+        back = ptc & keep & (new_shift < 1e-6 * s_ref[a])
+        new_shift[back] = 0.0
+        start = stalled & np.isfinite(rn)
+        xn[stalled & ~start], fn[stalled & ~start] = xa[stalled & ~start], fa[stalled & ~start]
+        Rn[stalled & ~start] = Ra[stalled & ~start]
+        new_shift[stalled] = scale[stalled]
+        s_ref[a[stalled]] = scale[stalled]
+        shift[a] = new_shift
         x[a], f[a], R[a] = xn, fn, Rn
         iters[a] = it
         step = np.abs(dz).max(axis=1)
-        size = np.abs(xn).reshape(a.size, -1).max(axis=1)
-        rnorm = np.abs(Rn).reshape(a.size, -1).max(axis=1)
-        fscale = np.abs(fn).reshape(a.size, -1).max(axis=1) + (
-            om * np.abs(_fft_deriv(xn)).reshape(a.size, -1).max(axis=1)
-        )
-        done = ((lam == 1.0) & (step <= tol * size)) | (rnorm <= 1e-13 * fscale) | (size == 0)
+        size = norm(xn)
+        rnorm = norm(Rn)
+        fscale = norm(fn) + om * norm(_fft_deriv(xn))
+        # a vanishing step means a vanishing residual in either mode, as long as
+        # the pseudo-time shift is small against the period's time scale
+        small_shift = (new_shift == 0) | (new_shift <= 1e-3 * s_ref[a])
+        done = (small_shift & (lam == 1.0) & (step <= tol * size)) | (rnorm <= 1e-13 * fscale)
+        done |= size == 0
         done &= np.isfinite(rnorm) & ~bad
         for m in np.flatnonzero(bad):
             msg[a[m]] = (
@@ -451,7 +494,7 @@ def solve_periodic_batch(
     max_points: int = 511,
     x0: np.ndarray | None = None,
     tol: float = 1e-11,
-    max_iter: int = 40,
+    max_iter: int = 80,
     resolution_tol: float = 1e-10,
 ) -> PeriodicBatch:
     """Periodic responses of a tyre-only model to the harmonic inputs of eq. 3.6.
