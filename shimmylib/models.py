@@ -387,14 +387,14 @@ class TyreOnly:
         u = np.asarray(u, dtype=float)
         if u.shape[0] != len(INPUT_NAMES):
             raise ValueError(f"u must have {len(INPUT_NAMES)} rows {INPUT_NAMES}, got {u.shape}")
-        if x.ndim == 1 and u.ndim == 1:
-            return np.concatenate([x, u]), ()
+        if x.shape[1:] == u.shape[1:]:
+            return np.concatenate([x, u]), x.shape[1:]
         batch = np.broadcast_shapes(x.shape[1:], u.shape[1:])
         x = np.broadcast_to(x, x.shape[:1] + batch)
         u = np.broadcast_to(u, u.shape[:1] + batch)
         return np.concatenate([x, u]), batch
 
-    def _eval(self, x, u, p, P=None):
+    def _eval(self, x, u, p, P=None, load=True):
         num, mod = self._num, self._mod
         P = self._P(p) if P is None else P
         X, _ = self._xu(x, u)
@@ -404,13 +404,15 @@ class TyreOnly:
         M, F = mod.dyn_val(XT, P)
         qdd = _solve(M, F[:nq]) if nq else F[:0]
         xdot = np.concatenate([X[nq : 2 * nq], qdd, F[nq:]])
+        if not load:
+            return xdot, None, T
         A, B = mod.axle_val(XT, P)
         load = B - (np.einsum("ij...,j...->i...", A, qdd) if nq else 0.0)
         return xdot, load, T
 
     def rhs(self, x, u, p=None) -> np.ndarray:
         """dx/dt of the tyre states for wheel-centre input ``u``."""
-        return self._eval(x, u, p)[0]
+        return self._eval(x, u, p, load=False)[0]
 
     def forces(self, x, u, p=None) -> tuple[np.ndarray, np.ndarray]:
         """``(Fy, Mz)`` on the wheel at its centre (N, N m), generalised forces."""
@@ -431,7 +433,7 @@ class TyreOnly:
         """``(fun(t, x), jac(t, x))`` for solve_ivp with input ``u(t)``, parameters fixed."""
         P = self._P(p)
         return (
-            (lambda t, x: self._eval(x, u(t), None, P)[0]),
+            (lambda t, x: self._eval(x, u(t), None, P, load=False)[0]),
             (lambda t, x: self.jacobians(x, u(t), None, P)[0]),
         )
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..models import tyre_only
 from ..parameters import load_parameters
-from ..tyres.magic_formula import magic_formula
+from ..tyres.magic_formula import cornering_stiffness, magic_formula
 
 __all__ = [
     "belt_frequencies",
@@ -170,7 +170,7 @@ def step_responses(
     cols = np.tile(np.arange(ns), ns)[:, None] * m + np.arange(m)[None, :]
 
     def fun(t, y):
-        return model._eval(unpack(y), U, None, P)[0].ravel()
+        return model._eval(unpack(y), U, None, P, load=False)[0].ravel()
 
     def jac(t, y):
         J = model.jacobians(unpack(y), U, None, P)[0]  # (ns, ns, m)
@@ -239,79 +239,100 @@ CRITERIA = ("lsq", "63%", "area")
 
 def tune_stiffness(
     tyre: str = "mc",
-    criterion: str = "lsq",
+    criterion: str | tuple[str, ...] = "lsq",
     *,
     alpha_deg: float = 1.0,
     F_z: float = 4000.0,
     params: Mapping[str, float] | None = None,
     distance: float = 1.5,
-    bracket: tuple[float, float] = (5e4, 5e5),
+    bracket: tuple[float, float] | None = None,
+    rounds: int = 3,
     **changes: float,
-) -> float:
+) -> float | dict[str, float]:
     """Carcass (mc: ``k_c``) or residual (mctr: ``k_cy``) stiffness matching model m.
 
     Parameters
     ----------
     tyre : {"mc", "mct", "mctr"}
-    criterion : {"lsq", "63%", "area"}
+    criterion : {"lsq", "63%", "area"} or a tuple of them
         ``"lsq"``: least squares between the two step responses over
         ``0 <= s <= distance``; ``"63%"``: the same relaxation length
         (distance to 63.2 % of the steady state); ``"area"``: the same area
         between the response and its steady value (for a linear first-order
-        lag this area is sigma times the steady value).
+        lag this area is sigma times the steady value). Several criteria are
+        solved together, on the same batches of step responses.
     alpha_deg, F_z : float
         The step (1 deg) and the vertical force (4 kN) of Sec. 4.2.1.
     params : mapping, optional
     distance : float
         Range of the least-squares fit (m).
-    bracket : (float, float)
-        Search interval of the stiffness (N/m).
+    bracket : (float, float), optional
+        Search interval of the stiffness (N/m); default within a factor 1.3
+        of the linear estimate ``K_ya / (sigma_mf - sigma_c)`` for mc and
+        ``(1e5, 5e5)`` for mctr.
+    rounds : int
+        Number of grid refinements (9 stiffnesses each, 4 times finer each time).
     **changes : float
         Further parameter changes, e.g. the speed ``V``.
 
     Returns
     -------
-    float
-        The stiffness in N/m.
+    float or dict
+        The stiffness in N/m (a dict by criterion when a tuple was given).
     """
-    if criterion not in CRITERIA:
-        raise ValueError(f"criterion must be one of {CRITERIA}, not {criterion!r}")
+    crits = (criterion,) if isinstance(criterion, str) else tuple(criterion)
+    for c in crits:
+        if c not in CRITERIA:
+            raise ValueError(f"criterion must be one of {CRITERIA}, not {c!r}")
     name = {"mc": "k_c", "mct": "k_c", "mctr": "k_cy"}.get(tyre)
     if name is None:
         raise ValueError(f"tune_stiffness is for mc, mct or mctr, not {tyre!r}")
-    long = 6.0 * load_parameters()["sigma_mf"] if criterion != "lsq" else distance
-    ref = step_response("m", alpha_deg, F_z, params, distance=long, **changes)
+    base = load_parameters() if params is None else params
+    long = max(distance, 6.0 * base["sigma_mf"])
+    ref = step_response("m", alpha_deg, F_z, params, distance=long, n=1201, **changes)
+    near = ref.s <= distance * (1 + 1e-12)
+    ref_area = float(np.trapezoid(ref.Fy_steady - ref.Fy, ref.s))
 
-    def measure(r):
-        if criterion == "lsq":
-            return float(np.trapezoid((r.Fy - ref.Fy) ** 2, r.s))
-        if criterion == "63%":
+    def measure(r, c):
+        if c == "lsq":
+            return float(np.trapezoid((r.Fy[near] - ref.Fy[near]) ** 2, r.s[near]))
+        if c == "63%":
             return r.relaxation_length() - ref.relaxation_length()
-        return float(
-            np.trapezoid(r.Fy_steady - r.Fy, r.s) - np.trapezoid(ref.Fy_steady - ref.Fy, ref.s)
-        )
+        return float(np.trapezoid(r.Fy_steady - r.Fy, r.s)) - ref_area
 
-    lo, hi = np.log(bracket[0]), np.log(bracket[1])
-    for _ in range(3):  # grids of 17 stiffnesses, each 8 times finer than the last
-        grid = np.linspace(lo, hi, 17)
-        rs = step_responses(tyre, alpha_deg, F_z, params, distance=long, **{name: np.exp(grid)},
-                            **changes)  # fmt: skip
-        vals = np.array([measure(r) for r in rs])
-        if criterion == "lsq":
-            i = int(np.clip(np.argmin(vals), 1, len(grid) - 2))
+    if bracket is None:
+        if tyre == "mctr":
+            bracket = (1e5, 5e5)
         else:
-            sign = np.flatnonzero(np.sign(vals[1:]) != np.sign(vals[:-1]))
-            if not sign.size:
-                raise ValueError(f"no stiffness in {bracket} matches by criterion {criterion}")
-            i = int(np.clip(sign[0], 1, len(grid) - 2))
-        lo, hi = grid[i - 1], grid[i + 1]
-    if criterion == "lsq":  # parabola through the last three points
-        y0, y1, y2 = vals[i - 1 : i + 2]
-        h = grid[1] - grid[0]
-        best = grid[i] + 0.5 * h * (y0 - y2) / (y0 - 2 * y1 + y2)
-    else:
-        best = grid[i] - vals[i] * (grid[i + 1] - grid[i]) / (vals[i + 1] - vals[i])
-    return float(np.exp(best))
+            k0 = cornering_stiffness(F_z, base) / (base["sigma_mf"] - base["sigma_c"])
+            bracket = (k0 / 1.3, k0 * 1.3)
+    ng = 9
+    lims = {c: (np.log(bracket[0]), np.log(bracket[1])) for c in crits}
+    result: dict[str, float] = {}
+    for rnd in range(rounds):
+        grids = {c: np.linspace(*lims[c], ng) for c in crits}
+        ks = np.exp(np.concatenate([grids[c] for c in crits]))
+        rs = step_responses(tyre, alpha_deg, F_z, params, distance=long, n=1201, **{name: ks},
+                            **changes)  # fmt: skip
+        for j, c in enumerate(crits):
+            grid = grids[c]
+            vals = np.array([measure(r, c) for r in rs[j * ng : (j + 1) * ng]])
+            if c == "lsq":
+                i = int(np.clip(np.argmin(vals), 1, ng - 2))
+                y0, y1, y2 = vals[i - 1 : i + 2]
+                h = grid[1] - grid[0]
+                best = grid[i] + 0.5 * h * (y0 - y2) / (y0 - 2 * y1 + y2)
+            else:
+                sign = np.flatnonzero(np.sign(vals[1:]) != np.sign(vals[:-1]))
+                if not sign.size:
+                    raise ValueError(f"no stiffness in {bracket} matches by criterion {c}")
+                i = int(sign[0])
+                best = grid[i] - vals[i] * (grid[i + 1] - grid[i]) / (vals[i + 1] - vals[i])
+                i = int(np.clip(i, 1, ng - 2))
+            result[c] = float(np.exp(best))
+            if rnd < rounds - 1:
+                lims[c] = (grid[i - 1], grid[i + 1])
+    return result[crits[0]] if isinstance(criterion, str) else result
 
 
 def belt_frequencies(params: Mapping[str, float] | None = None) -> dict[str, float]:
