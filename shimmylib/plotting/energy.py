@@ -126,7 +126,11 @@ def _arrows(ax, x, start, end, every):
 
 
 def plot_motion_and_power(
-    resp, a: float, fig: plt.Figure | None = None, arrows: int = 16
+    resp,
+    a: float,
+    fig: plt.Figure | None = None,
+    arrows: int = 16,
+    ylims: dict[str, float] | None = None,
 ) -> plt.Figure:
     """Motion, contact line, forces and power over one period (Figs 3.6-3.7 style).
 
@@ -145,6 +149,9 @@ def plot_motion_and_power(
     fig : matplotlib Figure, optional
     arrows : int
         Number of force/moment arrows per period.
+    ylims : dict, optional
+        Symmetric axis limits by panel: ``"y"`` (mm), ``"P_y"`` (W), ``"psi"``
+        (deg), ``"P_z"`` (W); default: the power axes symmetric around the data.
     """
     if resp.y1 is None:
         raise ValueError("the response has no contact line (y1, y2) to draw")
@@ -185,6 +192,9 @@ def plot_motion_and_power(
     for ax in axs[1::2]:
         m = np.abs(ax.get_ylim()).max()
         ax.set_ylim(-m, m)
+    for key, ax in zip(("y", "P_y", "psi", "P_z"), axs, strict=True):
+        if ylims and key in ylims:
+            ax.set_ylim(-ylims[key], ylims[key])
     fig.align_ylabels(axs)
     return fig
 
