@@ -146,6 +146,10 @@ class Problem:
     def refine(self, kind: str, rec: Rec) -> Rec | None:
         return rec
 
+    def skip_event(self, kind: str, a: Rec, b: Rec) -> bool:
+        """True to ignore a detected sign change without locating it."""
+        return False
+
     def after_accept(self, rec: Rec, count: int) -> Rec:
         return rec
 
@@ -292,7 +296,7 @@ def _events(prob: Problem, a: Rec, b: Rec, opts: Options) -> list[tuple[float, R
                 hit = np.isfinite(da) and np.isfinite(db) and da * db < 0
             else:
                 hit = da != db
-            if not hit:
+            if not hit or prob.skip_event(ev.kind, a, b):
                 continue
             rec = _locate(prob, a, b, ev.locate, opts)
             if rec is None:

@@ -28,17 +28,75 @@ __all__ = ["cycles", "CycleProblem"]
 _DEFAULTS = dict(ds=0.01, ds_min=1e-9, ds_max=0.2, max_points=300, max_newton=10)
 
 
-def monodromy(col: Collocation, blk: np.ndarray) -> np.ndarray:
-    """Monodromy matrix from the collocation blocks (N, m, n, m+1, n)."""
+def transfer_matrices(col: Collocation, blk: np.ndarray) -> np.ndarray:
+    """Per-interval maps u_j(0) -> u_j(1) of the linearised collocation, (N, n, n)."""
     N, m, n = col.N, col.m, col.n
     B = blk.reshape(N, m * n, (m + 1) * n)
-    # Interval j maps u_j(0) to u_j(1): solve the square block for the other nodes.
-    Phi = -np.linalg.solve(B[:, :, n:], B[:, :, :n])[:, -n:, :]
-    while Phi.shape[0] > 1:  # ordered product Phi_{N-1} ... Phi_0, pairwise
-        if Phi.shape[0] % 2:
-            Phi = np.concatenate([Phi, np.eye(n)[None]], axis=0)
-        Phi = Phi[1::2] @ Phi[0::2]
-    return Phi[0]
+    # Solve each square block for the other nodes given the left end.
+    return -np.linalg.solve(B[:, :, n:], B[:, :, :n])[:, -n:, :]
+
+
+def _ordered_product(P: np.ndarray) -> np.ndarray:
+    """P[-1] @ ... @ P[0], by pairwise (vectorised) multiplication."""
+    n = P.shape[-1]
+    while P.shape[0] > 1:
+        if P.shape[0] % 2:
+            P = np.concatenate([P, np.eye(n)[None]], axis=0)
+        P = P[1::2] @ P[0::2]
+    return P[0]
+
+
+def monodromy(col: Collocation, blk: np.ndarray) -> np.ndarray:
+    """Monodromy matrix from the collocation blocks (N, m, n, m+1, n)."""
+    return _ordered_product(transfer_matrices(col, blk))
+
+
+def floquet_multipliers(col: Collocation, blk: np.ndarray, growth: float = 3.0) -> np.ndarray:
+    """Floquet multipliers, accurate over a wide dynamic range.
+
+    The eigenvalues of the product of the transfer matrices lose all accuracy in
+    the small multipliers once one multiplier is huge (strongly unstable or nearly
+    homoclinic orbits).  So consecutive intervals are grouped into K products P_k,
+    each growing by at most about 10**growth, and the cyclic block matrix with the
+    P_k below its diagonal is solved instead: its eigenvalues are the K-th roots of
+    the multipliers, all of moderate size.  K = 1 (the plain product) whenever the
+    orbit is not strongly unstable.
+    """
+    Phi = transfer_matrices(col, blk)
+    N, n = Phi.shape[0], Phi.shape[1]
+    logs = np.log10(np.maximum(np.linalg.norm(Phi, ord=2, axis=(1, 2)), 1.0))
+    total = float(np.sum(logs))
+    K = int(np.clip(np.ceil(total / growth), 1, N))
+    if K == 1:
+        return np.linalg.eigvals(_ordered_product(Phi))
+    cum = np.concatenate([[0.0], np.cumsum(logs)])
+    edges = np.unique(np.searchsorted(cum, np.linspace(0, total, K + 1)[1:-1], side="left"))
+    edges = np.concatenate([[0], edges[(edges > 0) & (edges < N)], [N]])
+    K = edges.size - 1
+    C = np.zeros((K * n, K * n))
+    for k in range(K):
+        r = ((k + 1) % K) * n
+        C[r : r + n, k * n : (k + 1) * n] = _ordered_product(Phi[edges[k] : edges[k + 1]])
+    cand = np.linalg.eigvals(C) ** K
+    # Each multiplier appears K times, once per K-th root: group by relative
+    # distance, largest first, and average each group.
+    out = []
+    left = np.arange(cand.size)
+    for _ in range(n):
+        c0 = cand[left[np.argmax(np.abs(cand[left]))]]
+        d = np.abs(cand[left] - c0) / max(abs(c0), 1e-300)
+        pick = left[np.argsort(d)[:K]]
+        out.append(np.mean(cand[pick]))
+        left = np.setdiff1d(left, pick)
+    mu = np.array(out)
+    return np.where(np.abs(mu.imag) <= 1e-12 * np.abs(mu), mu.real, mu)
+
+
+def _n_above_one(mult: np.ndarray) -> int:
+    """Nontrivial real multipliers greater than 1."""
+    rest, _ = split_multipliers(mult)
+    real = np.abs(rest.imag) <= 1e-8 * np.abs(rest)
+    return int(np.sum(real & (rest.real > 1.0)))
 
 
 def split_multipliers(mu: np.ndarray) -> tuple[np.ndarray, float]:
@@ -90,6 +148,7 @@ class CycleProblem(Problem):
         self.ref_u = None
         self.ref_du = None
         self._jcache = None
+        self.max_period = np.inf
 
     # ------------------------------------------------------------ layout
     def _set_weights(self) -> None:
@@ -209,8 +268,7 @@ class CycleProblem(Problem):
     # ------------------------------------------------------------ data per point
     def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
         U, T, s, p, u, du, F, blk, X = self._eval(y, True)
-        M = monodromy(self.col, blk)
-        mult = np.linalg.eigvals(M)
+        mult = floquet_multipliers(self.col, blk)
         rest, triv = split_multipliers(mult)
         amax, amin = self.col.extrema(U, self.tau)
         res = float(max(np.max(np.abs(du - T * F)), np.max(np.abs(U[0] - U[-1]))))
@@ -238,6 +296,17 @@ class CycleProblem(Problem):
             "orbit": Orbit(self.col, self.tau, U, T),
             "amp": float(np.max(amax - amin) / 2.0),
         }
+
+    def skip_event(self, kind: str, a: Rec, b: Rec) -> bool:
+        # A fold needs the parameter to turn; on a branch that is vertical to
+        # rounding (a homoclinic approach, an undamped family) the sign is noise.
+        if kind == "LPC":
+            return max(abs(a.data["tests"]["lpc"]), abs(b.data["tests"]["lpc"])) < 1e-7
+        if kind == "BP":
+            # A branch point of cycles moves one real multiplier through +1; without
+            # that, a flip of the determinant's sign is rounding (large multipliers).
+            return _n_above_one(a.data["eig"]) == _n_above_one(b.data["eig"])
+        return False
 
     def refine_lpc(self, rec: Rec, tol: float = 1e-10) -> Rec:
         """Newton on the minimally augmented LPC system (collocation + g = 0)."""
@@ -319,9 +388,26 @@ class CycleProblem(Problem):
         return Rec(y, t, rec.data, rec.kind, rec.nit, rec.extra)
 
     def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
-        """Stop where the orbit shrinks through zero amplitude: a Hopf point."""
+        """Stop at zero amplitude (a Hopf point) or where the period grows without
+        bound at a fixed parameter (a homoclinic orbit)."""
         Ua, _, sa = self.unpack(prev.y)
-        Ub, _, sb = self.unpack(new.y)
+        Ub, Tb, sb = self.unpack(new.y)
+        if Tb > self.max_period:
+            return f"the period exceeds max_period = {self.max_period:g} at {self.describe(new.y)}"
+        k = 25
+        if len(recs) > k:
+            last = recs[-k:]
+            spread = np.ptp([r.y[self.col.nu + 1 :] for r in last] + [sb], axis=0)
+            periods = np.array([r.data["period"] for r in last] + [Tb])
+            if (
+                np.max(spread) < 1e-7
+                and np.all(np.diff(periods) > 0)
+                and (periods[-1] > 1.05 * periods[0])
+            ):
+                return (
+                    f"the period grows without bound at {self.describe(new.y)}: "
+                    "the branch approaches a homoclinic orbit"
+                )
         if prev.data["amp"] == 0.0 or len(recs) < 2:
             return None
         w = self.weights[: self.col.nu].reshape(-1, self.n)
@@ -342,6 +428,12 @@ class CycleProblem(Problem):
             ps = ", ".join(f"{k} = {v:.8g}" for k, v in zip(self.pm.names, vals, strict=True))
             return f"reached zero amplitude: the branch ends at a Hopf point near {ps}"
         return None
+
+
+def _limit(prob: CycleProblem, max_period: float | None) -> CycleProblem:
+    if max_period is not None:
+        prob.max_period = float(max_period)
+    return prob
 
 
 def _orbit_input(sys: ODE, orbit: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -375,6 +467,7 @@ def cycles(
     ncol: int = 4,
     adapt: int = 3,
     amplitude: float | None = None,
+    max_period: float | None = None,
     direction: str | None = None,
     user_points: Mapping[str, Sequence[float]] | None = None,
     **options: Any,
@@ -398,6 +491,9 @@ def cycles(
         Re-distribute the mesh every ``adapt`` points (0: fixed mesh).
     amplitude : float, optional
         Initial step from a Hopf point (default ``ds``), in state units.
+    max_period : float, optional
+        Stop when the period exceeds this.  Independently, the branch stops when the
+        period keeps growing while the parameter stays fixed (a homoclinic orbit).
     direction : {"both", "+", "-"}, optional
         From a Hopf point the branch runs away from it; otherwise both ways.
     user_points : dict, optional
@@ -436,7 +532,7 @@ def cycles(
         T0 = 2 * np.pi / omega
 
         def make() -> CycleProblem:
-            return CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt, hopf_start=True)
+            return _limit(CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt, True), max_period)
 
         def start_fn(prob: CycleProblem) -> Rec:
             col = prob.col
@@ -466,14 +562,14 @@ def cycles(
     tt = (t_s - t_s[0]) / T0
 
     def make() -> CycleProblem:
-        return CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt)
+        return _limit(CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt), max_period)
 
     probe = make()
     y_start = _correct_orbit(probe, tt, X, opts)
     tau_start = probe.tau.copy()
 
     def make2() -> CycleProblem:
-        return CycleProblem(sys, pm, ntst, ncol, tau_start, T0, ups, adapt)
+        return _limit(CycleProblem(sys, pm, ntst, ncol, tau_start, T0, ups, adapt), max_period)
 
     def start_fn(prob: CycleProblem) -> Rec:
         e = np.zeros(prob.nvar)

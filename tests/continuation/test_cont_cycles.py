@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from cont_systems import bautin, hopf_normal_form, van_der_pol, vdp_period
+from cont_systems import bautin, hopf_normal_form, lorenz, van_der_pol, vdp_period
 from scipy.integrate import solve_ivp
 
 from shimmylib import continuation as cont
@@ -369,3 +369,18 @@ def test_restart_cycles_from_a_cycle_point_in_another_parameter():
     r2 = df.max_x**2
     assert np.max(np.abs(df.b1 + df.b2 * r2 - r2**2)) < 1e-10
     assert (df.b1 == -0.2).all() and df.b2.min() <= 0.95 and df.b2.max() == 2.0
+
+
+def test_lorenz_cycles_end_at_the_homoclinic_orbit():
+    """The unstable cycles born at rho = 470/19 grow into the homoclinic orbit of the
+    origin at rho = 13.92655741 (Sparrow 1982); no spurious PD from huge multipliers."""
+    sys = lorenz(20.0)
+    c = np.sqrt(8 / 3 * 19)
+    eq = cont.equilibria(sys, [c, c, 19.0], "rho", (20, 30))
+    lc = cont.cycles(sys, eq.of_kind("H")[0], "rho", (10, 30), max_points=300)
+    assert "homoclinic" in lc.stop_reason
+    assert abs(lc.points.rho.iloc[-1] - 13.92655741) < 1e-6
+    assert not lc.special
+    assert not lc.points.stable.iloc[1:].any()
+    df = lc.points[lc.points.period < 3]  # well resolved part of the branch
+    assert (df.trivial_multiplier_error < 1e-6).all()
