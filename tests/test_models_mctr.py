@@ -31,7 +31,7 @@ def test_linearised_belt_and_patch_equations_reduce_to_eq_45(ring):
     zero = dict.fromkeys(small, 0)
     lin = {}
     for k, ex in E.items():
-        assert sp.simplify(ex.subs(zero)) == 0
+        assert sp.expand(ex.subs(zero)) == 0
         lin[k] = sp.expand(sum(sp.diff(ex, v).subs(zero) * v for v in small))
     P = {n: param(n) for n in "m_b m_c I_bx I_by I_bz I_cz k_by k_bpsi k_bgamma k_cy k_cpsi "
          "d_by d_bpsi d_bgamma d_cy d_cpsi R_l R_e V".split()}  # fmt: skip
@@ -63,7 +63,7 @@ def test_linearised_belt_and_patch_equations_reduce_to_eq_45(ring):
         "e": lin["psi_c"],
     }
     for k in "abcde":
-        assert sp.simplify(ours[k] - thesis[k]) == 0, f"eq. 4.5{k}"
+        assert sp.expand(ours[k] - thesis[k]) == 0, f"eq. 4.5{k}"
 
 
 def test_tyre_only_mctr_jacobians_match_central_differences():

@@ -320,12 +320,11 @@ def _to_symbols(coords, zsyms, extra_funcs=()):
 
 
 def _subs(expr, sub):
-    # highest derivatives first (dict order of _to_symbols), then functions
+    """Replace time functions and their derivatives by symbols (structural, one pass)."""
     expr = sp.sympify(expr)
-    derivs = {k: v for k, v in sub.items() if isinstance(k, sp.Derivative)}
-    derivs = dict(sorted(derivs.items(), key=lambda kv: -kv[0].derivative_count))
-    funcs = {k: v for k, v in sub.items() if not isinstance(k, sp.Derivative)}
-    return expr.subs(derivs).subs(funcs)
+    if isinstance(expr, sp.MatrixBase):
+        return expr.applyfunc(lambda e: e.xreplace(sub))
+    return expr.xreplace(sub)
 
 
 def symbolic_trailing_wheel(tyre: str, lateral: bool = False) -> SymbolicModel:

@@ -132,35 +132,73 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
     }
     src.append(render_function("mf_grad", ssyms, params, prog, doc="T and dT/d(S, P)"))
 
-    # dynamics
+    # dynamics: values and derivatives through the expression graph (reverse mode)
     F = sp.Matrix.vstack(model.forcing, model.zdot)
     M = model.mass
     src.append(
         _dense("dyn_val", XT, params, {"M": M, "F": list(F)}, "mass matrix and forcing", "d")
     )
-    dM_X = sp.Matrix(nq * nq, len(X), lambda r, c: sp.diff(M[r // nq, r % nq], X[c]))
-    dM_P = sp.Matrix(nq * nq, len(params), lambda r, c: sp.diff(M[r // nq, r % nq], params[c]))
+    nX, nP = len(X), len(params)
+    Mflat = [M[i, j] for i in range(nq) for j in range(nq)]
+    prog, (vals, *grads) = reverse_gradient(list(F) + Mflat, XT + params, prefix="dj")
+    nF = F.rows
+    out: dict = {
+        "M": ((nq, nq), {}),
+        "F": ((nF,), {}),
+        "M_X": ((nq * nq, nX), {}),
+        "M_P": ((nq * nq, nP), {}),
+        "F_XT": ((nF, len(XT)), {}),
+        "F_P": ((nF, nP), {}),
+    }
+    for k in range(nF):
+        out["F"][1][(k,)] = vals[k]
+        for j, g in enumerate(grads[k]):
+            if g != 0:
+                key = ("F_XT", (k, j)) if j < len(XT) else ("F_P", (k, j - len(XT)))
+                out[key[0]][1][key[1]] = g
+    for r in range(nq * nq):
+        v = vals[nF + r]
+        if v != 0:
+            out["M"][1][(r // nq, r % nq)] = v
+        for j, g in enumerate(grads[nF + r]):
+            if g == 0:
+                continue
+            if j < nX:
+                out["M_X"][1][(r, j)] = g
+            elif j >= len(XT):
+                out["M_P"][1][(r, j - len(XT))] = g
+    prog.outputs = out
     src.append(
-        _dense(
-            "dyn_jac", XT, params,
-            {"M": M, "F": list(F), "M_X": dM_X, "M_P": dM_P, "F_XT": _jacobian(F, XT),
-             "F_P": _jacobian(F, params)},
-            "M, F and derivatives (M_X, M_P flattened over the first two axes)", "dj",
+        render_function(
+            "dyn_jac",
+            XT,
+            params,
+            prog,
+            doc="M, F and derivatives (M_X, M_P flattened over the first two axes)",
         )
-    )  # fmt: skip
+    )
     if model.axle_mass is not None:
         A, B = model.axle_mass, model.axle_forcing
         src.append(
             _dense("axle_val", XT, params, {"A": A, "B": list(B)}, "axle load B - A q''", "a")
         )
-        dA_X = sp.Matrix(2 * nq, len(X), lambda r, c: sp.diff(A[r // nq, r % nq], X[c]))
-        src.append(
-            _dense(
-                "axle_jac", XT, params,
-                {"A": A, "B": list(B), "A_X": dA_X, "B_XT": _jacobian(B, XT)},
-                "axle load and derivatives", "aj",
-            )
-        )  # fmt: skip
+        Aflat = [A[i, j] for i in range(2) for j in range(nq)]
+        prog, (vals, *grads) = reverse_gradient(list(B) + Aflat, XT, prefix="aj")
+        out = {
+            "A": ((2, nq), {}),
+            "B": ((2,), {}),
+            "A_X": ((2 * nq, nX), {}),
+            "B_XT": ((2, len(XT)), {}),
+        }
+        for k in range(2):
+            out["B"][1][(k,)] = vals[k]
+            out["B_XT"][1].update({(k, j): g for j, g in enumerate(grads[k]) if g != 0})
+        for r in range(2 * nq):
+            if vals[2 + r] != 0:
+                out["A"][1][(r // nq, r % nq)] = vals[2 + r]
+            out["A_X"][1].update({(r, j): g for j, g in enumerate(grads[2 + r][:nX]) if g != 0})
+        prog.outputs = out
+        src.append(render_function("axle_jac", XT, params, prog, doc="axle load and derivatives"))
     if model.M_L is not None:
         prog = dense_program({"M_L": model.M_L, "K_L": model.K_L}, prefix="st")
         src.append(render_function("struct_val", [], params, prog, "M_L, K_L", batch_from=""))
