@@ -54,29 +54,39 @@ def monodromy(col: Collocation, blk: np.ndarray) -> np.ndarray:
 def floquet_multipliers(col: Collocation, blk: np.ndarray, growth: float = 3.0) -> np.ndarray:
     """Floquet multipliers, accurate over a wide dynamic range.
 
-    The eigenvalues of the product of the transfer matrices lose all accuracy in
-    the small multipliers once one multiplier is huge (strongly unstable or nearly
-    homoclinic orbits).  So consecutive intervals are grouped into K products P_k,
-    each growing by at most about 10**growth, and the cyclic block matrix with the
-    P_k below its diagonal is solved instead: its eigenvalues are the K-th roots of
-    the multipliers, all of moderate size.  K = 1 (the plain product) whenever the
-    orbit is not strongly unstable.
+    Eigenvalues of the monodromy matrix carry absolute errors of about eps |M|: fine
+    while |M| is moderate (the usual case, taken directly).  For strongly unstable
+    or nearly homoclinic orbits the small multipliers, the trivial one included,
+    would drown; then consecutive intervals are grouped into K products P_k that
+    each grow by at most about 10**growth, and the cyclic block matrix with the P_k
+    below its diagonal is solved instead.  Its eigenvalues are the K-th roots of the
+    multipliers, all of moderate size.
     """
     Phi = transfer_matrices(col, blk)
     N, n = Phi.shape[0], Phi.shape[1]
-    logs = np.log10(np.maximum(np.linalg.norm(Phi, ord=2, axis=(1, 2)), 1.0))
-    total = float(np.sum(logs))
-    K = int(np.clip(np.ceil(total / growth), 1, N))
-    if K == 1:
-        return np.linalg.eigvals(_ordered_product(Phi))
-    cum = np.concatenate([[0.0], np.cumsum(logs)])
-    edges = np.unique(np.searchsorted(cum, np.linspace(0, total, K + 1)[1:-1], side="left"))
-    edges = np.concatenate([[0], edges[(edges > 0) & (edges < N)], [N]])
+    M = _ordered_product(Phi)
+    if not np.all(np.isfinite(M)) or np.linalg.norm(M, 2) <= 1e6:
+        return np.linalg.eigvals(M)
+    # Growth of the running product decides the groups.
+    run = np.eye(n)
+    level = np.empty(N)
+    for j in range(N):
+        run = Phi[j] @ run
+        nr = np.linalg.norm(run, 2)
+        level[j] = np.log10(max(nr, 1e-300))
+        run /= nr
+        if j:
+            level[j] += level[j - 1]
+    edges = np.flatnonzero(np.diff(np.floor(level / growth)) > 0) + 1
+    edges = np.concatenate([[0], edges, [N]])
     K = edges.size - 1
+    if K == 1:
+        return np.linalg.eigvals(M)
     C = np.zeros((K * n, K * n))
     for k in range(K):
         r = ((k + 1) % K) * n
         C[r : r + n, k * n : (k + 1) * n] = _ordered_product(Phi[edges[k] : edges[k + 1]])
+    C[np.abs(C) < 1e-200 * np.max(np.abs(C))] = 0.0  # no subnormal arithmetic
     cand = np.linalg.eigvals(C) ** K
     # Each multiplier appears K times, once per K-th root: group by relative
     # distance, largest first, and average each group.
