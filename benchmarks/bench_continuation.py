@@ -95,16 +95,17 @@ def seven_state(batch: bool) -> cont.ODE:
 
 
 def timed(label: str, fn) -> None:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     br = fn()
-    dt = time.perf_counter() - t0
+    dt, dc = time.perf_counter() - t0, time.process_time() - c0
     npts = len(br.points)
     per = f"{br.points.newton_iterations.iloc[1:].mean():.2f}"
-    print(f"{label:<60s} {npts:4d} pts {dt:7.3f} s {npts / dt:7.1f} pts/s  {per}")
+    print(f"{label:<60s} {npts:4d} {dt:7.3f} s {dc:7.3f} s {npts / dt:7.1f}  {per}")
 
 
 def main() -> None:
-    print(f"{'case':<60s} points    wall      rate       Newton (chord) iterations/point")
+    print("CPU time is shown besides wall time: other jobs on the machine inflate the latter.")
+    print(f"{'case':<60s} pts     wall       cpu   pts/s  Newton (chord) its/pt")
     for batch in (False, True):
         tag = "batch" if batch else "plain f/jac"
         sys = rossler(batch)

@@ -113,6 +113,13 @@ class Branch:
         """The special points of one kind, in branch order."""
         return [s for s in self.special if s.kind == kind]
 
+    @property
+    def orbits(self) -> list[Any]:
+        """Cycle branches: the periodic orbit of every row (``Orbit`` objects with
+        ``T``, ``tau``, ``U``, ``sample()`` and ``orbit(t)`` evaluating the states at
+        times ``t`` from the collocation polynomials)."""
+        return list(self._orbits)
+
     def orbit(self, i: int, n_per_interval: int = 8) -> tuple[np.ndarray, np.ndarray]:
         """Time samples and states ``(t, X)`` of the cycle at row ``i`` (cycles only).
 

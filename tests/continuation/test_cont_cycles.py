@@ -122,7 +122,7 @@ def test_mesh_refinement_orders():
 
     def single(ntst, ncol):
         lc = cont.cycles(sys, (t, X), "mu", (0.5, 1.5), ntst=ntst, ncol=ncol, adapt=0, max_points=1)
-        orb = lc._orbits[0]
+        orb = lc.orbits[0]
         return (
             lc.points.period.iloc[0],
             lc.points.max_x.iloc[0],
