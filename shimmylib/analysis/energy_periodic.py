@@ -210,6 +210,7 @@ class _Evaluator:
         self.p = p
         self.n = len(model.states)
         self.tau = float(model.delay(p)) if hasattr(model, "forces_delayed") else None
+        self.exact_jac = callable(getattr(model, "jacobians", None))
 
     def rhs(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         M, n, N = x.shape
@@ -232,8 +233,17 @@ class _Evaluator:
         return Fy, Mz
 
     def jac(self, x: np.ndarray, u: np.ndarray, f0: np.ndarray) -> np.ndarray:
-        """Pointwise df_i/dx_j, shape (M, n, n, N), by forward differences."""
+        """Pointwise df_i/dx_j, shape (M, n, n, N).
+
+        Exact when the model offers ``jacobians(x, u, p)`` returning
+        ``(df/dx, ...)`` (the chapter 4 models do), else by forward differences.
+        """
         M, n, N = x.shape
+        if self.exact_jac:
+            X = x.transpose(1, 0, 2).reshape(n, M * N)
+            U = u.reshape(6, M * N)
+            A = np.asarray(self.model.jacobians(X, U, self.p)[0], dtype=float)
+            return A.reshape(n, n, M, N).transpose(2, 0, 1, 3)
         # step ~ 1e-7 of the state's size; at a zero state (first iteration from
         # rest) a floor of 1e-2 keeps rounding in f out of the difference
         scale = np.maximum(np.abs(x).max(axis=-1, keepdims=True), 1e-2)  # (M, n, 1)
