@@ -384,3 +384,25 @@ def test_lorenz_cycles_end_at_the_homoclinic_orbit():
     assert not lc.points.stable.iloc[1:].any()
     df = lc.points[lc.points.period < 3]  # well resolved part of the branch
     assert (df.trivial_multiplier_error < 1e-6).all()
+
+
+def test_exactly_vertical_family_at_zero_damping():
+    """x'' + c x' + x + x^3 = 0: at c = 0 every amplitude is a periodic orbit (the
+    zero-damping case where MatCont stops).  The branch climbs the family at c = 0;
+    the period is the exact Duffing period 4 K(k) / sqrt(1 + A^2), k^2 = A^2/(2(1+A^2))."""
+    from scipy.special import ellipk
+
+    def f(x, p):
+        return np.array([x[1], -p["c"] * x[1] - x[0] - x[0] ** 3])
+
+    sys = cont.ODE(f, {"c": -0.5}, states=["x", "v"])
+    eq = cont.equilibria(sys, [0.0, 0.0], "c", (-0.5, 0.5))
+    (h,) = eq.of_kind("H")
+    assert abs(h.params["c"]) < 1e-12 and abs(h.data["l1"]) <= h.data["l1_error"]
+    lc = cont.cycles(sys, h, "c", (-0.5, 0.5), max_points=60)
+    df = lc.points.iloc[1:]
+    assert np.max(np.abs(df.c)) < 1e-12 and df.max_x.max() > 2.5
+    A = df.max_x.to_numpy()
+    T = 4 * ellipk(A**2 / (2 * (1 + A**2))) / np.sqrt(1 + A**2)
+    assert np.max(np.abs(df.period - T)) < 1e-9
+    assert not lc.special and lc.stop_reason == "reached max_points = 60"
