@@ -170,3 +170,8 @@ def test_model_m_linearisation_matches_the_straight_tangent_hand_derivation():
         ]
     )
     assert np.allclose(J, expected, rtol=1e-12)
+
+
+def test_unknown_zeta7_form_is_refused():
+    with pytest.raises(ModelError, match="zeta7"):
+        trailing_wheel("mct", zeta7="tanh")
