@@ -406,3 +406,27 @@ def test_exactly_vertical_family_at_zero_damping():
     T = 4 * ellipk(A**2 / (2 * (1 + A**2))) / np.sqrt(1 + A**2)
     assert np.max(np.abs(df.period - T)) < 1e-9
     assert not lc.special and lc.stop_reason == "reached max_points = 60"
+
+
+def test_no_complex_numbers_reach_user_jacobians_on_cycles_and_curves():
+    seen = []
+
+    def f(x, p):
+        return np.array([x[1], p["mu"] * (1 - x[0] ** 2) * x[1] - x[0] * p["k"]])
+
+    def jac(x, p):
+        seen.append(np.iscomplexobj(x) or any(isinstance(v, complex) for v in p.values()))
+        return np.array(
+            [[0.0, 1.0], [-2 * p["mu"] * x[0] * x[1] - p["k"], p["mu"] * (1 - x[0] ** 2)]]
+        )
+
+    def jac_p(x, p, name):
+        seen.append(np.iscomplexobj(x) or any(isinstance(v, complex) for v in p.values()))
+        return np.array([0.0, (1 - x[0] ** 2) * x[1]]) if name == "mu" else np.array([0.0, -x[0]])
+
+    sys = cont.ODE(f, {"mu": -0.5, "k": 1.0}, jac, jac_p)
+    eq = cont.equilibria(sys, [0.0, 0.0], "mu", (-0.5, 0.5))
+    (h,) = eq.of_kind("H")
+    cont.cycles(sys, h, "mu", (-0.5, 0.5), max_points=20)
+    cont.hopf_curve(sys, h, ("mu", "k"), {"mu": (-0.5, 0.5), "k": (0.5, 2.0)}, max_points=20)
+    assert seen and not any(seen)
