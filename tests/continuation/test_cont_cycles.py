@@ -242,10 +242,10 @@ def test_period_doubling_checked_by_simulation():
             lambda t, x: sys.f(x, p),
             (0, 300),
             [1.0, 1.0, 0.0],
+            method="DOP853",
             rtol=1e-10,
             atol=1e-12,
             dense_output=True,
-            max_step=0.05,
         )
         x = sol.sol(np.linspace(200, 300, 100001))[0]
         k = np.flatnonzero((x[1:-1] > x[:-2]) & (x[1:-1] >= x[2:])) + 1
