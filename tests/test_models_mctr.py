@@ -28,11 +28,16 @@ def test_linearised_belt_and_patch_equations_reduce_to_eq_45(ring):
     E = ring.mass * qdd - ring.forcing
     E = dict(zip(q, E, strict=True))
     small = [*ring.q, *ring.u, *qdd, *ring.inputs, T_FY, T_MZ]
-    zero = dict.fromkeys(small, 0)
     lin = {}
     for k, ex in E.items():
-        assert sp.expand(ex.subs(zero)) == 0
-        lin[k] = sp.expand(sum(sp.diff(ex, v).subs(zero) * v for v in small))
+        assert ex.xreplace(dict.fromkeys(small, 0)) == 0
+        # first-order Taylor term: one variable at a time, the others set to zero first
+        lin[k] = sp.expand(
+            sum(
+                sp.diff(ex.xreplace({w: 0 for w in small if w is not v}), v).xreplace({v: 0}) * v
+                for v in small
+            )
+        )
     P = {n: param(n) for n in "m_b m_c I_bx I_by I_bz I_cz k_by k_bpsi k_bgamma k_cy k_cpsi "
          "d_by d_bpsi d_bgamma d_cy d_cpsi R_l R_e V".split()}  # fmt: skip
     Om = P["V"] / P["R_e"]
