@@ -380,3 +380,33 @@ def test_broadcasting_shapes():
         r = shimmy_energy("kluiters", lam, DEG, 0.1, xi, method=method)
         assert r["W"].shape == (3, 5) and r["W_y"].shape == (3, 5) and r["W_z"].shape == (3, 5)
     assert np.ndim(shimmy_energy("von_schlippe", 1.0, DEG, 0.1, 0.0)["W"]) == 0
+
+
+class CubicRelaxation:
+    """A tyre nonlinear in its state: sigma dF/dt = V (C alpha - F - F^3/F0^2)."""
+
+    name = "cubic_relaxation"
+    states = ("Fy",)
+    params = {"V": 20.0, "sigma": 0.45, "C": 6e4, "F0": 2000.0, "t_p": 0.045}
+
+    def rhs(self, x, u, p):
+        F = np.asarray(x)[0]
+        alpha = np.asarray(u)[3] - np.asarray(u)[1] / p["V"]
+        return (p["V"] / p["sigma"] * (p["C"] * alpha - F - F**3 / p["F0"] ** 2))[None, ...]
+
+    def forces(self, x, u, p):
+        F = np.asarray(x)[0]
+        return F, -p["t_p"] * F
+
+
+def test_settling_fallback_when_newton_fails_from_rest():
+    """Newton limited to two iterations fails from rest; settling by simulation rescues it."""
+    m = CubicRelaxation()
+    args = (1.5, 8.0 * DEG, 0.3, 2.0)
+    ref = shimmy_energy(m, *args)["W"]
+    sim = energy_by_simulation(m, *args)
+    assert ref == pytest.approx(sim["W"], rel=1e-6)
+    with pytest.raises(NoPeriodicResponseError, match="did not converge"):
+        shimmy_energy(m, *args, max_iter=2)
+    W = shimmy_energy(m, *args, max_iter=2, settle_periods=8)["W"]
+    assert W == pytest.approx(ref, rel=1e-9)

@@ -492,6 +492,37 @@ def _newton(
     return x, ok, iters, msg
 
 
+def _settle(model, p, omega, A, eta, xi, periods, N):
+    """Simulate ``periods`` periods from rest; samples of the last one, shape (n, N)."""
+    from scipy.integrate import solve_ivp
+
+    n = len(model.states)
+    one = np.ones(1)
+
+    def u_of(t):
+        return wheel_input(np.atleast_1d(omega * t), omega * one, A * one, eta * one, xi * one)[
+            :, 0, :
+        ]
+
+    def f(t, x):
+        return np.asarray(model.rhs(x[:, None], u_of(t), p), dtype=float)[:, 0]
+
+    jac = None
+    if callable(getattr(model, "jacobians", None)):
+
+        def jac(t, x):
+            return np.asarray(model.jacobians(x[:, None], u_of(t), p)[0], dtype=float)[:, :, 0]
+
+    T = 2.0 * np.pi / omega
+    sol = solve_ivp(
+        f, (0.0, periods * T), np.zeros(n), method="BDF", jac=jac, rtol=1e-8, atol=1e-11,
+        dense_output=True,
+    )  # fmt: skip
+    if not sol.success:
+        raise RuntimeError(sol.message)
+    return sol.sol((periods - 1) * T + np.arange(N) / N * T)
+
+
 def solve_periodic_batch(
     model: Any,
     p: Mapping[str, float],
@@ -506,6 +537,7 @@ def solve_periodic_batch(
     tol: float = 1e-11,
     max_iter: int = 80,
     resolution_tol: float = 1e-10,
+    settle_periods: int = 0,
 ) -> PeriodicBatch:
     """Periodic responses of a tyre-only model to the harmonic inputs of eq. 3.6.
 
@@ -531,6 +563,11 @@ def solve_periodic_batch(
         Newton iterations per grid.
     resolution_tol : float
         Largest admissible relative amplitude of the top third of harmonics.
+    settle_periods : int
+        Fallback for problems where Newton fails from the given start: simulate
+        this many periods from rest (:func:`scipy.integrate.solve_ivp`, BDF,
+        with the model's exact ``jacobians`` if it has them), then collocate
+        from the last simulated period. Slow; 0 (default) switches it off.
 
     Returns
     -------
@@ -582,6 +619,31 @@ def solve_periodic_batch(
         x = fourier_interpolate(xs[unresolved], N_new)
         todo = todo[unresolved]
         N = N_new
+    if settle_periods > 0 and ev.tau is None:
+        # fallback: let the physics find the attracting orbit, then collocate
+        for m in np.flatnonzero(~ok_all):
+            if msg_all[m].startswith("the collocation Jacobian is singular"):
+                continue
+            N_s = max(int(n_points) | 1, 63)
+            try:
+                x_s = _settle(model, p, omega[m], A[m], eta[m], xi[m], settle_periods, N_s)
+            except RuntimeError as exc:
+                msg_all[m] += f"; settling by simulation failed too ({exc})"
+                continue
+            b2 = solve_periodic_batch(
+                model, p, omega[m : m + 1], A[m : m + 1], eta[m : m + 1], xi[m : m + 1],
+                n_points=N_s, max_points=max_points, x0=x_s[None], tol=tol,
+                max_iter=max_iter, resolution_tol=resolution_tol,
+            )  # fmt: skip
+            if b2.converged[0]:
+                out_x[m], out_N[m] = b2.x[0], b2.n_points
+                ok_all[m], msg_all[m] = True, ""
+                it_all[m], res_all[m] = b2.iterations[0], b2.resolution[0]
+            else:
+                msg_all[m] += (
+                    f"; also from the state after {settle_periods} simulated periods: "
+                    f"{b2.message[0]}"
+                )
     # bring everything onto the finest grid used
     Nf = int(out_N.max())
     xf = np.stack([fourier_interpolate(xx, Nf) if xx.shape[-1] != Nf else xx for xx in out_x])
