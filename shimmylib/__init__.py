@@ -57,6 +57,8 @@ _LAZY = {
     "symbolic": "shimmylib.symbolic",
 }
 
+_LAZY_MODULES = {"continuation", "symbolic"}
+
 __all__ = [
     "ParameterError",
     "ParameterSet",
@@ -84,7 +86,7 @@ __all__ = [
 def __getattr__(name: str):
     if name in _LAZY:
         module = importlib.import_module(_LAZY[name])
-        value = module if module.__name__.endswith("." + name) else getattr(module, name)
+        value = module if name in _LAZY_MODULES else getattr(module, name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'shimmylib' has no attribute {name!r}")

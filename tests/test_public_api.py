@@ -37,3 +37,10 @@ def test_continuation_module():
 def test_unknown_attribute():
     with pytest.raises(AttributeError, match="no attribute 'magic'"):
         sl.magic  # noqa: B018
+
+
+def test_lazy_names_are_the_functions_not_their_modules():
+    import types
+
+    assert callable(sl.simulate) and not isinstance(sl.simulate, types.ModuleType)
+    assert isinstance(sl.continuation, types.ModuleType)
