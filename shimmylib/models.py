@@ -133,15 +133,18 @@ class _Numeric:
                             + ": the modal structural damping of eqs. 4.16-4.19 is undefined"
                         )  # fmt: skip
 
-    def tyre(self, X: np.ndarray, P: np.ndarray, grad: bool):
-        """T = MF(S(X)) and, with grad, dT/dX and dT/dP."""
+    def tyre(self, X: np.ndarray, P: np.ndarray, grad: bool, grad_p: bool = True):
+        """T = MF(S(X)) and, with grad, dT/dX and dT/dP (None unless grad_p)."""
         mod = self._mod
         if not grad:
             S = mod.slips_val(X, P)[0]
             return mod.mf_val(S, P)[0]
         S, S_X, S_P = mod.slips_jac(X, P)
-        T, G = mod.mf_grad(S, P)
         ns = self.ns
+        if not grad_p:  # the gradient in the slips only (cheaper: no MF coefficients)
+            T, G = mod.mf_grad_s(S, P)
+            return T, np.einsum("ij...,jk...->ik...", G[:, :ns], S_X), None
+        T, G = mod.mf_grad(S, P)
         G_S, G_P = G[:, :ns], G[:, ns:]
         T_X = np.einsum("ij...,jk...->ik...", G_S, S_X)
         T_P = G_P + np.einsum("ij...,jk...->ik...", G_S, S_P)
@@ -211,24 +214,26 @@ class TrailingWheel(ODE):
         qdd = _solve(M, F[:nq])
         return np.concatenate([X[nq : 2 * nq], qdd, F[nq:]])
 
-    def _jacs(self, X: np.ndarray, P: np.ndarray):
+    def _jacs(self, X: np.ndarray, P: np.ndarray, need_p: bool = True):
         num, mod = self._num, self._mod
         nq, nx = num.nq, X.shape[0]
-        T, T_X, T_P = num.tyre(X, P, grad=True)
+        T, T_X, T_P = num.tyre(X, P, grad=True, grad_p=need_p)
         M, F, M_X, M_P, F_XT, F_P = mod.dyn_jac(np.concatenate([X, T]), P)
         batch = X.shape[1:]
         F_T = F_XT[:, nx:]
         F_X = F_XT[:, :nx] + np.einsum("ij...,jk...->ik...", F_T, T_X)
-        F_Pt = F_P + np.einsum("ij...,jk...->ik...", F_T, T_P)
         qdd = _solve(M, F[:nq])
         M_X = M_X.reshape((nq, nq, nx) + batch)
-        M_P = M_P.reshape((nq, nq, -1) + batch)
         rX = F_X[:nq] - np.einsum("ijk...,j...->ik...", M_X, qdd)
-        rP = F_Pt[:nq] - np.einsum("ijk...,j...->ik...", M_P, qdd)
         J = np.zeros((nx, nx) + batch)
         J[:nq, nq : 2 * nq] = np.eye(nq).reshape((nq, nq) + (1,) * len(batch))
         J[nq : 2 * nq] = _solve(M, rX)
         J[2 * nq :] = F_X[nq:]
+        if not need_p:
+            return J, None
+        F_Pt = F_P + np.einsum("ij...,jk...->ik...", F_T, T_P)
+        M_P = M_P.reshape((nq, nq, -1) + batch)
+        rP = F_Pt[:nq] - np.einsum("ijk...,j...->ik...", M_P, qdd)
         JP = np.zeros((nx, F_P.shape[1]) + batch)
         JP[nq : 2 * nq] = _solve(M, rP)
         JP[2 * nq :] = F_Pt[nq:]
@@ -244,11 +249,11 @@ class TrailingWheel(ODE):
 
     def jac(self, x, p=None) -> np.ndarray:
         """Exact state Jacobian (n, n)."""
-        return self._jacs(np.asarray(x, dtype=float), self._P(p))[0]
+        return self._jacs(np.asarray(x, dtype=float), self._P(p), need_p=False)[0]
 
     def jac_batch(self, X, p=None) -> np.ndarray:
         """State Jacobians at many states: (n, m) -> (m, n, n)."""
-        J = self._jacs(np.asarray(X, dtype=float), self._P(p))[0]
+        J = self._jacs(np.asarray(X, dtype=float), self._P(p), need_p=False)[0]
         return np.moveaxis(J, -1, 0)
 
     def jac_p(self, x, p, name: str) -> np.ndarray:
@@ -270,7 +275,7 @@ class TrailingWheel(ODE):
     def ivp_functions(self, p=None, u=None):
         """``(fun(t, x), jac(t, x))`` for :func:`scipy.integrate.solve_ivp`, parameters fixed."""
         P = self._P(p)
-        return (lambda t, x: self._rhs(x, P)), (lambda t, x: self._jacs(x, P)[0])
+        return (lambda t, x: self._rhs(x, P)), (lambda t, x: self._jacs(x, P, need_p=False)[0])
 
     # -- structure and outputs ------------------------------------------------------
     def structure(self, p=None) -> dict[str, np.ndarray]:
@@ -443,7 +448,7 @@ class TyreOnly:
         P = self._P(p) if P is None else P
         X, batch = self._xu(x, u)
         nq, nx = num.nq, len(self.states)
-        T, T_X, _ = num.tyre(X, P, grad=True)
+        T, T_X, _ = num.tyre(X, P, grad=True, grad_p=False)
         XT = np.concatenate([X, T])
         M, F, M_X, _M_P, F_XT, _F_P = mod.dyn_jac(XT, P)
         nX = X.shape[0]

@@ -100,6 +100,7 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
         "MF_VARIANT": model.mf_variant,
         "STRUCTURE": list(model.structure),
         "ZETA7": zeta7,
+        "FZ_INDEX": [s.name for s in params].index("F_z"),
     }
     src.append("\n".join(f"{k} = {v!r}" for k, v in meta.items()) + "\n\n")
 
@@ -131,6 +132,19 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
         ),
     }
     src.append(render_function("mf_grad", ssyms, params, prog, doc="T and dT/d(S, P)"))
+
+    prog, (vals, gFy, gMz) = reverse_gradient([Fy, Mz], ssyms + [param("F_z")], prefix="ms")
+    prog.outputs = {
+        "T": ((2,), {(0,): vals[0], (1,): vals[1]}),
+        "G": (
+            (2, len(ssyms) + 1),
+            {
+                **{(0, j): g for j, g in enumerate(gFy) if g != 0},
+                **{(1, j): g for j, g in enumerate(gMz) if g != 0},
+            },
+        ),
+    }
+    src.append(render_function("mf_grad_s", ssyms, params, prog, doc="T and dT/d(S, F_z)"))
 
     # dynamics: values and derivatives through the expression graph (reverse mode)
     F = sp.Matrix.vstack(model.forcing, model.zdot)
