@@ -42,6 +42,7 @@ __all__ = [
     "hopf_curves",
     "hopf_points",
     "hopf_trails",
+    "lateral_boundaries",
     "limit_cycle_branch",
     "pitchfork_trail",
     "positive_peaks",
@@ -96,6 +97,41 @@ def hopf_trails(model: TrailingWheel) -> tuple[float, float]:
     p = model.params
     P = load_parameters().replace(**{k: v for k, v in p.items()})
     return -float(pneumatic_trail(p["F_z"], P)), float(p["sigma_mf"])
+
+
+def lateral_boundaries(model: TrailingWheel, e: np.ndarray) -> dict[str, np.ndarray]:
+    """Analytic boundaries ``P1``, ``P2``, ``L`` (k_psi in N m/rad) of eqs. 2.31-2.32 along ``e``.
+
+    The Hurwitz boundaries of the undamped yaw-and-lateral suspension with the
+    straight tangent tyre (derived in :mod:`shimmylib.symbolic.stability`),
+    evaluated with the linearisation of model m: contact length ``a = 0``,
+    relaxation length ``sigma_mf``, ``C_Fa = K_ya(F_z)`` and ``t_p(F_z)``.
+    """
+    import sympy as sp
+
+    from ..symbolic.stability import analytic_boundaries
+
+    p = model.params
+    P = load_parameters().replace(**{k: v for k, v in p.items()})
+    vals = {
+        "m": p["m_w"] + p["m_s"],
+        "I_z": p["I_wz"] + p["I_sz"],
+        "k_y": p["k_y"],
+        "sigma": p["sigma_mf"],
+        "a": 0.0,
+        "C_Fa": float(cornering_stiffness(p["F_z"], P)),
+        "t_p": float(pneumatic_trail(p["F_z"], P)),
+    }
+    e = np.asarray(e, dtype=float)
+    out = {}
+    for key, expr in analytic_boundaries(True).boundaries.items():
+        if key == "inertia":
+            continue
+        syms = sorted(expr.free_symbols, key=str)
+        fn = sp.lambdify(syms, expr, "numpy")
+        args = [e if str(s_) == "e" else vals[str(s_)] for s_ in syms]
+        out[key] = np.broadcast_to(fn(*args), e.shape).astype(float)
+    return out
 
 
 def equilibrium_branch(
@@ -379,50 +415,61 @@ class TimeHistory:
 
 def simulate(
     model: TrailingWheel,
-    psi0_deg: float,
+    psi0_deg: float | Sequence[float],
     t_end: float,
     *,
-    n_out: int = 4000,
-    rtol: float = 1e-7,
-    atol: float = 1e-9,
-) -> TimeHistory:
+    n_out: int = 2000,
+    rtol: float = 1e-6,
+    atol: float = 1e-8,
+) -> TimeHistory | list[TimeHistory]:
     """Free response from an initial yaw angle (all other states zero).
 
     Radau with the model's exact Jacobian (the contact patch makes the models
-    stiff).
+    stiff). Several initial angles are integrated together as one system, with
+    the batched right-hand side and a block-diagonal Jacobian, which costs
+    little more than one run.
 
     Parameters
     ----------
     model : TrailingWheel
-    psi0_deg : float
-        Initial yaw angle in degrees.
+    psi0_deg : float or sequence of float
+        Initial yaw angle(s) in degrees.
     t_end : float
         End time (s).
     n_out : int
-        Number of output samples per second of simulated time (dense output).
+        Output samples per second of simulated time (from the dense output).
     rtol, atol : float
+        Tolerances of the integrator.
 
     Returns
     -------
-    TimeHistory
+    TimeHistory, or a list of them for a sequence of angles.
     """
-    x0 = model.equilibrium.copy()
-    x0[model.states.index("psi")] = np.radians(psi0_deg)
+    single = np.ndim(psi0_deg) == 0
+    psi0 = np.atleast_1d(np.asarray(psi0_deg, dtype=float))
+    n, k = len(model.states), psi0.size
+    X0 = np.zeros((n, k))
+    X0[model.states.index("psi")] = np.radians(psi0)
     p = dict(model.params)
-    sol = solve_ivp(
-        lambda t, x: model.f(x, p),
-        (0.0, t_end),
-        x0,
-        method="Radau",
-        jac=lambda t, x: model.jac(x, p),
-        rtol=rtol,
-        atol=atol,
-        dense_output=True,
-    )
+
+    def rhs(t, y):
+        return model.f_batch(y.reshape(n, k, order="F"), p).ravel(order="F")
+
+    def jac(t, y):
+        J = model.jac_batch(y.reshape(n, k, order="F"), p)
+        out = np.zeros((n * k, n * k))
+        for j in range(k):
+            out[j * n : (j + 1) * n, j * n : (j + 1) * n] = J[j]
+        return out
+
+    sol = solve_ivp(rhs, (0.0, t_end), X0.ravel(order="F"), method="Radau", jac=jac,
+                    rtol=rtol, atol=atol, dense_output=True)  # fmt: skip
     if sol.status != 0:
         raise RuntimeError(f"simulation stopped at t = {sol.t[-1]:.6g} s: {sol.message}")
     t = np.linspace(0.0, t_end, int(n_out * t_end) + 1)
-    return TimeHistory(t, sol.sol(t), list(model.states))
+    Y = sol.sol(t)
+    runs = [TimeHistory(t, Y[j * n : (j + 1) * n], list(model.states)) for j in range(k)]
+    return runs[0] if single else runs
 
 
 def positive_peaks(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
