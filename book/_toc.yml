@@ -7,7 +7,18 @@ parts:
         sections:
           - file: ch2/stability
       - file: ch3/energy-flow
+      - file: ch4/nonlinear-models
+        sections:
+          - file: ch4/rigid-ring
       - file: ch5/hopf-and-pitchfork
+        sections:
+          - file: ch5/contact-patch
+          - file: ch5/turn-slip
+      - file: ch6/frequency-response
+        sections:
+          - file: ch6/modes
+      - file: conclusions
+      - file: scorecard
   - caption: Appendices
     chapters:
       - file: appendices/magic-formula
