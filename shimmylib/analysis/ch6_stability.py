@@ -28,6 +28,7 @@ def hopf_map(
     bounds: Mapping[str, tuple[float, float]],
     seeds: Sequence[float],
     grid: tuple[npt.ArrayLike, npt.ArrayLike] | None = None,
+    options: Mapping[str, float] | None = None,
     **values: float,
 ) -> tuple[list[cont.Branch], np.ndarray | None]:
     """Hopf curves (and optionally the unstable-area grid) of the laterally flexible wheel.
@@ -43,6 +44,8 @@ def hopf_map(
         Values of ``names[1]`` at which ``names[0]`` is swept for Hopf points.
     grid : (array, array), optional
         Grid values of both parameters for :func:`stability_grid`.
+    options : dict, optional
+        Passed to :func:`shimmylib.continuation.hopf_curve` (e.g. ``ds_max``).
     **values : float
         Fixed parameters (SI), e.g. ``V=150 / 3.6, zeta_s=0.02``.
 
@@ -54,7 +57,7 @@ def hopf_map(
     start = dict(values)
     start.setdefault(names[0], 0.5 * sum(bounds[names[0]]))
     model = shimmy_model(tyre, True, **start)
-    curves = hopf_curves(model, names, bounds, seeds=seeds)
+    curves = hopf_curves(model, names, bounds, seeds=seeds, **dict(options or {}))
     G = stability_grid(model, names, grid) if grid is not None else None
     return curves, G
 
