@@ -89,3 +89,27 @@ def test_zeta0_hopf_curves_of_m_are_analytic(m0):
             e1, e2 = sb.hopf_trails(mdl)
             target = e1 if row["e"] < 0.2 else e2
             assert row["e"] == pytest.approx(target, abs=1e-7)
+
+
+def test_hopf_curves_find_the_mct_island_at_50_kmh():
+    """Fig. 5.15: mct with lateral flexibility at 50 km/h has an isolated unstable island;
+    with a coarse grid the curve search finds a closed Hopf curve around it, and every
+    stability change of a finer grid lies on a continued curve."""
+    from shimmylib.units import from_kmh
+
+    model = sb.shimmy_model("mct", lateral=True, zeta_s=0.0, e=0.0, V=from_kmh(50.0))
+    names = ("e", "k_psi")
+    bounds = {"e": (-0.15, 0.55), "k_psi": (5e3, 60e3)}
+    coarse = (np.linspace(-0.15, 0.55, 36), np.linspace(5e3, 60e3, 23))
+    curves = sb.hopf_curves(model, names, bounds, grid=coarse)
+    assert len(curves) >= 2
+    for c in curves:
+        assert _on_zero_contour(model, c, names, (0.7, 55e3)) >= 5
+    E = np.linspace(-0.1, 0.5, 31)
+    K = np.linspace(10e3, 50e3, 9)
+    G = sb.stability_grid(model, names, (E, K))
+    for j, k in enumerate(K):
+        for ec in E[:-1][np.diff(np.sign(G[j])) != 0]:
+            d = min(np.min(np.hypot((c.points["e"] - ec) / 0.7, (c.points["k_psi"] - k) / 55e3))
+                    for c in curves)  # fmt: skip
+            assert d < 0.04, f"grid crossing at e = {ec:.3f}, k_psi = {k:.0f} not on a Hopf curve"

@@ -281,6 +281,7 @@ def hopf_curves(
     names: tuple[str, str],
     bounds: Mapping[str, tuple[float, float]],
     seeds: Sequence[float] | None = None,
+    grid: tuple[Sequence[float], Sequence[float]] | None = None,
     **options,
 ) -> list[cont.Branch]:
     """All Hopf curves of straight running in two parameters.
@@ -299,6 +300,11 @@ def hopf_curves(
     seeds : sequence of float, optional
         Values of ``names[1]`` at which to look for Hopf points (default: its
         current value, the centre and both ends of its range).
+    grid : (array, array), optional
+        A coarse grid of both parameters. After the seeds, every change of
+        stability along ``names[0]`` on this grid (:func:`stability_grid`) that
+        no computed curve passes near is swept as a further seed, so isolated
+        unstable islands are not missed.
     **options
         Passed to :func:`shimmylib.continuation.hopf_curve`.
 
@@ -315,7 +321,15 @@ def hopf_curves(
     scales = [bounds[a][1] - bounds[a][0], hi_b - lo_b]
     curves: list[cont.Branch] = []
     base = dict(model.params)
-    for v in seeds:
+    todo = [float(v) for v in seeds]
+    if grid is not None:
+        g0 = np.asarray(grid[0], dtype=float)
+        g1 = np.asarray(grid[1], dtype=float)
+        G = stability_grid(model, names, (g0, g1))
+    tried: set[int] = set()
+    rounds = 0
+    while todo:
+        v = todo.pop(0)
         p = dict(base)
         p[b] = float(v)
         model.params = p
@@ -328,7 +342,28 @@ def hopf_curves(
                 continue
             options.setdefault("ds_max", 0.05)
             curves.append(cont.hopf_curve(model, h, names, bounds, **options))
+        if not todo and grid is not None and rounds < 6:
+            rounds += 1
+            tol = 2.0 * max(np.diff(g0).max() / scales[0], np.diff(g1).max() / scales[1])
+            for j, vb in enumerate(g1):
+                if j in tried:
+                    continue
+                row = np.sign(np.nan_to_num(G[j], nan=-1.0))
+                pts = [{a: 0.5 * (g0[i] + g0[i + 1]), b: vb} for i in np.nonzero(np.diff(row))[0]]
+                if any(min((_distance(c, q, names, scales) for c in curves), default=np.inf) > tol
+                       for q in pts):  # fmt: skip
+                    tried.add(j)
+                    todo.append(float(vb))
+                    break
     return curves
+
+
+def _distance(curve: cont.Branch, pt: Mapping[str, float], names, scales) -> float:
+    df = curve.points
+    d = np.zeros(len(df))
+    for n, s in zip(names, scales, strict=True):
+        d = d + ((df[n].to_numpy() - pt[n]) / s) ** 2
+    return float(np.sqrt(d.min())) if len(df) else np.inf
 
 
 def _batched_jacobian(model: TrailingWheel, P: np.ndarray) -> np.ndarray | None:
