@@ -49,4 +49,5 @@ sphinx:
     nb_execution_raise_on_error: true
     nb_merge_streams: true
     numfig: true
-    suppress_warnings: ["mystnb.unknown_mime_type"]
+    # figure headings (###) sit directly under a page title in some chapters
+    suppress_warnings: ["mystnb.unknown_mime_type", "myst.header"]
