@@ -14,9 +14,13 @@ parts:
         sections:
           - file: ch5/contact-patch
           - file: ch5/turn-slip
+          - file: ch5/turn-slip-lateral
+          - file: ch5/bistability
       - file: ch6/frequency-response
         sections:
           - file: ch6/modes
+          - file: ch6/stability
+          - file: ch6/limit-cycle
       - file: conclusions
       - file: scorecard
   - caption: Appendices

@@ -14,8 +14,21 @@ PARTS = {
         ["ch2/string-models", "ch2/stability"],
         ["ch3/energy-flow"],
         ["ch4/nonlinear-models", "ch4/rigid-ring"],
-        ["ch5/hopf-and-pitchfork", "ch5/contact-patch", "ch5/turn-slip", "ch5/bistability"],
-        ["ch6/frequency-response", "ch6/energy", "ch6/modes", "ch6/stability", "ch6/limit-cycles"],
+        [
+            "ch5/hopf-and-pitchfork",
+            "ch5/contact-patch",
+            "ch5/turn-slip",
+            "ch5/turn-slip-lateral",
+            "ch5/bistability",
+        ],
+        [
+            "ch6/frequency-response",
+            "ch6/energy",
+            "ch6/modes",
+            "ch6/stability",
+            "ch6/limit-cycle",
+            "ch6/limit-cycles",
+        ],
         ["conclusions"],
         ["scorecard"],
     ],
@@ -55,6 +68,15 @@ def toc() -> str:
     return "\n".join(lines) + "\n"
 
 
+def unlisted() -> list[str]:
+    """Committed pages that the chapter order above does not name."""
+    listed = {p for chapters in PARTS.values() for pages in chapters for p in pages} | {"intro"}
+    pages = {t.rsplit(".", 1)[0] for t in TRACKED if t.endswith((".ipynb", ".md"))}
+    return sorted(pages - listed)
+
+
 if __name__ == "__main__":
     (BOOK / "_toc.yml").write_text(toc())
     print(toc())
+    if unlisted():
+        raise SystemExit(f"pages not in the chapter order of tools/make_toc.py: {unlisted()}")
