@@ -9,7 +9,11 @@ import nbformat
 
 __all__ = ["NotebookFailed", "execute_notebook", "is_stripped", "strip_notebook"]
 
-DEFAULT_TIMEOUT = 600  # s per cell; the heaviest continuation cells stay well below
+DEFAULT_TIMEOUT = 300  # s per cell; the heaviest cells take under 100 s here
+# nbclient can block for good on a cell that drives ipywidgets, with the kernel
+# idle (jupyter/nbclient#312, seen here on book/ch6/modes.ipynb). Such a cell
+# only ends by its timeout; the notebook is then run once more in a new kernel.
+RETRIES_AFTER_TIMEOUT = 1
 
 
 class NotebookFailed(RuntimeError):
@@ -38,20 +42,26 @@ def execute_notebook(
     from nbclient.exceptions import CellExecutionError, CellTimeoutError
 
     path = Path(path)
-    nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(
-        nb,
-        timeout=timeout,
-        kernel_name="python3",
-        resources={"metadata": {"path": str(path.parent)}},
-        store_widget_state=True,
-        record_timing=False,
-    )
     t0 = time.perf_counter()
-    try:
-        client.execute()
-    except (CellExecutionError, CellTimeoutError) as exc:
-        raise NotebookFailed(f"{path}: a cell failed\n{exc}") from None
+    for attempt in range(RETRIES_AFTER_TIMEOUT + 1):
+        nb = nbformat.read(path, as_version=4)
+        client = NotebookClient(
+            nb,
+            timeout=timeout,
+            kernel_name="python3",
+            resources={"metadata": {"path": str(path.parent)}},
+            store_widget_state=True,
+            record_timing=False,
+        )
+        try:
+            client.execute()
+            break
+        except CellExecutionError as exc:
+            raise NotebookFailed(f"{path}: a cell failed\n{exc}") from None
+        except CellTimeoutError as exc:
+            if attempt == RETRIES_AFTER_TIMEOUT:
+                raise NotebookFailed(f"{path}: a cell timed out after {timeout} s\n{exc}") from None
+            print(f"{path}: a cell timed out after {timeout} s; running the notebook again")
     elapsed = time.perf_counter() - t0
     if out is not None:
         out = Path(out)

@@ -93,3 +93,10 @@ def test_failing_notebook_fails_the_suite(tmp_path):
 )
 def test_external_load_detector(html, n):
     assert len(external_loads(html)) == n
+
+
+def test_cell_timeout_is_retried_once_then_fails(tmp_path, capsys):
+    nb_path = _notebook(tmp_path / "slow.ipynb", "import time; time.sleep(30)")
+    with pytest.raises(NotebookFailed, match="timed out after 2 s"):
+        execute_notebook(nb_path, timeout=2)
+    assert "running the notebook again" in capsys.readouterr().out
