@@ -13,7 +13,7 @@ DEFAULT_TIMEOUT = 300  # s per cell; the heaviest cells take under 100 s here
 # nbclient can block for good on a cell that drives ipywidgets, with the kernel
 # idle (jupyter/nbclient#312, seen here on book/ch6/modes.ipynb). Such a cell
 # only ends by its timeout; the notebook is then run once more in a new kernel.
-RETRIES_AFTER_TIMEOUT = 1
+RETRIES_AFTER_TIMEOUT = 2
 
 
 class NotebookFailed(RuntimeError):
