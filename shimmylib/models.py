@@ -442,8 +442,15 @@ class TyreOnly:
             (lambda t, x: self.jacobians(x, u(t), None, P)[0]),
         )
 
-    def jacobians(self, x, u, p=None, P=None):
-        """Exact ``(A, B, C, D)``: d(xdot)/dx, d(xdot)/du, d(load)/dx, d(load)/du."""
+    def rhs_jacobian(self, x, u, p=None) -> np.ndarray:
+        """Exact d(xdot)/dx only (what Newton on the state equations needs; cheaper)."""
+        return self.jacobians(x, u, p, outputs=False)[0]
+
+    def jacobians(self, x, u, p=None, P=None, outputs: bool = True):
+        """Exact ``(A, B, C, D)``: d(xdot)/dx, d(xdot)/du, d(load)/dx, d(load)/du.
+
+        With ``outputs=False`` only ``(A, B)`` (the load Jacobians are skipped).
+        """
         num, mod = self._num, self._mod
         P = self._P(p) if P is None else P
         X, batch = self._xu(x, u)
@@ -462,6 +469,8 @@ class TyreOnly:
             Jfull[:nq, nq : 2 * nq] = np.eye(nq).reshape((nq, nq) + (1,) * len(batch))
             Jfull[nq : 2 * nq] = dqdd
         Jfull[2 * nq :] = F_X[nq:]
+        if not outputs:
+            return Jfull[:, :nx], Jfull[:, nx:]
         A_, B_, A_X, B_XT = mod.axle_jac(XT, P)
         L_X = B_XT[:, :nX] + np.einsum("ij...,jk...->ik...", B_XT[:, nX:], T_X)
         if nq:

@@ -242,7 +242,10 @@ class _Evaluator:
         if self.exact_jac:
             X = x.transpose(1, 0, 2).reshape(n, M * N)
             U = u.reshape(6, M * N)
-            A = np.asarray(self.model.jacobians(X, U, self.p)[0], dtype=float)
+            if callable(getattr(self.model, "rhs_jacobian", None)):
+                A = np.asarray(self.model.rhs_jacobian(X, U, self.p), dtype=float)
+            else:
+                A = np.asarray(self.model.jacobians(X, U, self.p)[0], dtype=float)
             return A.reshape(n, n, M, N).transpose(2, 0, 1, 3)
         # step ~ 1e-7 of the state's size; at a zero state (first iteration from
         # rest) a floor of 1e-2 keeps rounding in f out of the difference
@@ -397,6 +400,7 @@ def _newton(
     # pseudo-transient continuation: J + shift I (shift > 0) where plain Newton stalls
     shift = np.zeros(M)
     s_ref = np.zeros(M)
+    prev_step = np.full(M, np.inf)
 
     def residual(xx, ff, om):
         return om[:, None, None] * _fft_deriv(xx) - ff
@@ -433,10 +437,12 @@ def _newton(
         fn = ev.rhs(xn, ua)
         Rn = residual(xn, fn, om)
         newton = sh == 0
-        # Newton mode: backtracking on the residual norm
+        # Newton mode: backtracking on the residual norm, non-monotone: the
+        # residual of a stiff tyre's fast state may jump by orders of magnitude
+        # on a good Newton step (the PTC fallback catches real divergence)
         for _ in range(6):
             rn = norm(Rn)
-            worse = newton & (~np.isfinite(rn) | (rn > r0)) & ~bad & (r0 > 1e-13 * fs0)
+            worse = newton & (~np.isfinite(rn) | (rn > 1e3 * r0)) & ~bad & (r0 > 1e-13 * fs0)
             if not worse.any():
                 break
             lam[worse] *= 0.5
@@ -476,6 +482,11 @@ def _newton(
         # the pseudo-time shift is small against the period's time scale
         small_shift = (new_shift == 0) | (new_shift <= 1e-3 * s_ref[a])
         done = (small_shift & (lam == 1.0) & (step <= tol * size)) | (rnorm <= 1e-13 * fscale)
+        # the rounding floor of stiff tyres (stiffness 1e7 against 5 Hz): full
+        # Newton steps that no longer shrink and are already tiny
+        floor = (step >= 0.5 * prev_step[a]) & (step <= 1e-7 * size)
+        done |= (new_shift == 0) & (lam == 1.0) & floor
+        prev_step[a] = np.where(lam == 1.0, step, np.inf)
         done |= size == 0
         done &= np.isfinite(rnorm) & ~bad
         for m in np.flatnonzero(bad):
