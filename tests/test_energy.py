@@ -277,9 +277,13 @@ def test_saturating_model_tends_to_straight_tangent_at_small_amplitude():
 
 def test_ray_boundary_equals_analytic_circle():
     xi = np.linspace(0, 2 * np.pi, 24, endpoint=False)
-    for lam in (10 * a, 20 * a, 40 * a):
-        rays = zero_energy_boundary(string_tyre_only("kluiters"), lam, DEG, xi, eta_max=1.0)
+    # both periodic solvers; Radau asked to resolve W to 1e-9 (default 1e-4)
+    cases = [(lam, kw) for lam in (10 * a, 20 * a, 40 * a)
+             for kw in ({"solver": "fourier"}, {"solver": "radau", "w_rtol": 1e-9})]  # fmt: skip
+    for lam, kw in cases:
+        rays = zero_energy_boundary(string_tyre_only("kluiters"), lam, DEG, xi, eta_max=1.0, **kw)
         exact = zero_energy_boundary("kluiters", lam, DEG, xi, eta_max=1.0)
+        assert rays.solver == kw["solver"]
         assert rays.evaluations > 0 and exact.evaluations == 0
         np.testing.assert_array_equal(np.isfinite(rays.eta[:, 0]), np.isfinite(exact.eta[:, 0]))
         k = rays.eta.shape[1]
@@ -292,9 +296,15 @@ def test_ray_boundary_equals_analytic_circle():
 def test_nonlinear_boundary_at_one_and_eight_degrees():
     m = SaturatingStraightTangent()
     xi = np.linspace(0, 2 * np.pi, 16, endpoint=False)
-    b1 = zero_energy_boundary(m, 40 * a, 1.0 * DEG, xi, eta_max=0.7, n_eta=7)
-    b8 = zero_energy_boundary(m, 40 * a, 8.0 * DEG, xi, eta_max=0.7, n_eta=7)
-    for b in (b1, b8):
+    # W on the boundary to 1e-5 of its scale needs Radau steps resolving W to 1e-6
+    kw = dict(eta_max=0.7, n_eta=7, w_rtol=1e-6)
+    b1 = zero_energy_boundary(m, 40 * a, 1.0 * DEG, xi, **kw)
+    b8 = zero_energy_boundary(m, 40 * a, 8.0 * DEG, xi, **kw)
+    bf = zero_energy_boundary(m, 40 * a, 8.0 * DEG, xi, solver="fourier", eta_max=0.7, n_eta=7)
+    assert (b8.solver, bf.solver) == ("radau", "fourier")
+    # the two periodic solvers give one boundary
+    np.testing.assert_allclose(b8.eta, bf.eta, atol=1e-5)
+    for b in (b1, b8, bf):
         assert b.W_origin > 0  # pure yaw at 40a feeds energy
         assert np.all(np.isfinite(b.eta[:, 0]))  # origin inside: every ray crosses once
         e = b.eta[:, 0]

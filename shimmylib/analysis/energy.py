@@ -32,6 +32,7 @@ rays ``xi = const`` of the polar plane (:func:`zero_energy_boundary`).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -43,6 +44,8 @@ from ..tyres.linear_tyre_only import string_tyre_only
 from ..tyres.string import MODELS as STRING_MODELS
 from ..tyres.string import StringTyre, string_transfer
 from .energy_periodic import PeriodicBatch, fourier_interpolate, solve_periodic_batch
+from .energy_rays import ray_roots
+from .periodic_radau import refine_steps, solve_periodic_radau
 
 __all__ = [
     "NONLINEAR_MODELS",
@@ -834,6 +837,15 @@ class ZeroEnergyBoundary:
         Energy of the pure yaw motion (``eta = 0``), J.
     evaluations : int
         Periodic solves (0 for the analytic route).
+    failures : int
+        Points of the ray search without a periodic response.
+    solver : str
+        "analytic", "radau" or "fourier".
+    n_steps : int
+        Radau steps per period (0 otherwise).
+    W_error : float
+        Change of ``W`` (J) when the Radau steps are doubled: the accuracy of
+        ``W`` on the boundary (0 otherwise).
     """
 
     model: str
@@ -844,6 +856,10 @@ class ZeroEnergyBoundary:
     eta_max: float
     W_origin: float
     evaluations: int
+    failures: int = 0
+    solver: str = "analytic"
+    n_steps: int = 0
+    W_error: float = 0.0
 
     def curves(self) -> list[tuple[np.ndarray, np.ndarray]]:
         """Closed curves ``(xi, eta)`` for a polar plot, one per connected branch.
@@ -898,6 +914,92 @@ def _analytic_boundary(model, wavelength, A, xi, eta_max, params) -> ZeroEnergyB
     return ZeroEnergyBoundary(model, float(wavelength), float(A), xi, eta, eta_max, W0, 0)
 
 
+def _fourier_engine(obj, p, omega, A_, kw):
+    """``solve(eta, xi, warm)`` by Fourier collocation (any model, delays included)."""
+    kw = dict(kw)
+    kw.setdefault("resolution_tol", 1e-7)
+    n_work = int(kw.pop("n_points", 15)) | 1
+    # warm starts are kept on the largest grid, so that all have one shape
+    n_store = int(kw.setdefault("max_points", 511)) | 1
+
+    def solve(eta_v, xi_v, x0):
+        # the grid only grows: every solve starts on the finest grid needed so far
+        nonlocal n_work
+        if x0 is not None:
+            x0 = fourier_interpolate(x0, n_work)
+        b = solve_periodic_batch(
+            obj, p, np.full(eta_v.size, omega), np.full(eta_v.size, A_), eta_v, xi_v,
+            x0=x0, n_points=n_work, **kw,
+        )  # fmt: skip
+        Wy, Wz = b.work()
+        n_work = max(n_work, b.n_points)
+        return np.where(b.converged, Wy + Wz, np.nan), fourier_interpolate(b.x, n_store)
+
+    return solve
+
+
+def _radau_engine(obj, p, omega, A_, eta_max, n_steps, w_rtol, max_steps, kw):
+    """``solve(eta, xi, warm)`` by Radau IIA collocation, with the step count chosen here.
+
+    The step count doubles from ``n_steps`` until ``W`` at the origin and at
+    ``eta_max/2`` on four rays changes by less than ``w_rtol`` of the largest
+    ``|W|`` between ``N`` and ``2N`` steps. Returns the solver, ``N`` and the
+    measured change (J).
+    """
+    xi_c = np.array([0.0, 0.0, 0.5, 1.0, 1.5]) * np.pi
+    eta_c = np.array([0.0, 0.5, 0.5, 0.5, 0.5]) * eta_max
+
+    def at(N):
+        return solve_periodic_radau(obj, p, omega, A_, eta_c, xi_c, n_steps=N, **kw).W
+
+    # judged on the points that converge on both grids; the origin must
+    N = int(n_steps)
+    W1 = at(N)
+    while True:
+        W2 = at(2 * N)
+        both = np.isfinite(W1) & np.isfinite(W2)
+        ok = bool(both[0])
+        err = float(np.max(np.abs(W2 - W1)[both])) if ok else np.inf
+        scale = float(np.max(np.abs(W2[both]))) if ok else np.inf
+        if ok and err <= w_rtol * scale:
+            break
+        if 2 * N > max_steps:
+            raise NoPeriodicResponseError(
+                f"the periodic response of {getattr(obj, 'name', obj)!r} is not resolved by "
+                f"{2 * N} Radau steps per period (change of W between {N} and {2 * N} steps: "
+                f"{err:.3g} J of {scale:.3g} J); raise max_steps or w_rtol"
+            )
+        N, W1 = 2 * N, W2
+
+    return _radau_solver(obj, p, omega, A_, N, kw), N, err
+
+
+def _radau_solver(obj, p, omega, A_, N, kw):
+    def solve(eta_v, xi_v, X0):
+        r = solve_periodic_radau(obj, p, omega, A_, eta_v, xi_v, n_steps=N, X0=X0, **kw)
+        return r.W, r.X
+
+    return solve
+
+
+def _check_roots(obj, p, omega, A_, xi, rr, N, kw) -> tuple[float, float]:
+    """``(max |W| at the roots on 2N steps, max |W| sampled)``; inf if a check fails."""
+    scale = max(
+        (float(np.nanmax(np.abs(w))) for _, w in rr.samples if np.any(np.isfinite(w))),
+        default=abs(rr.W_origin),
+    )
+    ray, eta, X = rr.roots
+    good = np.isfinite(eta)
+    if not good.any():
+        return 0.0, scale
+    r = solve_periodic_radau(
+        obj, p, omega, A_, eta[good], xi[ray[good]], n_steps=2 * N,
+        X0=refine_steps(X[good]), **kw,
+    )  # fmt: skip
+    W = r.W
+    return (float(np.max(np.abs(W))) if np.all(np.isfinite(W)) else np.inf), scale
+
+
 def zero_energy_boundary(
     model: Any,
     wavelength: float,
@@ -906,21 +1008,36 @@ def zero_energy_boundary(
     params: Mapping[str, float] | None = None,
     *,
     eta_max: float = 1.0,
-    n_eta: int = 10,
+    n_eta: int = 6,
     method: str = "auto",
+    solver: str = "auto",
     xtol: float = 1e-7,
-    **solver: Any,
+    n_steps: int = 8,
+    w_rtol: float = 1e-4,
+    max_steps: int = 2048,
+    **options: Any,
 ) -> ZeroEnergyBoundary:
     """Zero-energy boundary ``W(eta, xi) = 0`` at yaw amplitude ``A``.
 
     Linear string models use eq. 3.10 (``method="analytic"``, exact, the
     boundary does not depend on ``A``). Any other model (or
-    ``method="rays"``) is searched along rays ``xi = const``: ``W`` is
-    evaluated on ``n_eta`` points ``0 < eta <= eta_max`` for all rays at once
-    (periodic solves warm-started from the neighbour on the ray), and every
-    sign change is refined by the Illinois variant of regula falsi, again for
-    all brackets at once. Crossings closer together than the sampling step
-    can be missed; raise ``n_eta`` if the boundary is tangent to rays.
+    ``method="rays"``) is searched along rays ``xi = const``
+    (:func:`shimmylib.analysis.energy_rays.ray_roots`): ``W`` is sampled on
+    ``n_eta`` points ``0 < eta <= eta_max`` for all rays at once, each solve
+    warm-started from its neighbour on the ray, and every sign change is
+    refined by regula falsi (Illinois), again for all brackets at once.
+
+    The periodic responses come from Radau IIA collocation
+    (:func:`~shimmylib.analysis.periodic_radau.solve_periodic_radau`, exact
+    Jacobians, cost linear in the steps per period) or, for models with a
+    delayed output, from Fourier collocation. With Radau the step count is
+    doubled from ``n_steps`` until ``W`` changes by less than ``w_rtol`` of
+    its size between ``N`` and ``2N`` steps; that change is reported as
+    ``W_error`` and is also the tolerance on ``W`` at a root. Afterwards
+    ``W`` is recomputed at every root on twice the steps; if it does not
+    vanish there to ``w_rtol`` of the largest ``|W|`` sampled, the steps are
+    doubled and the search repeated (a warning says when ``max_steps`` stops
+    this). ``W_error`` is the larger of the two measured changes.
 
     Parameters
     ----------
@@ -939,22 +1056,38 @@ def zero_energy_boundary(
     n_eta : int
         Sample points per ray before refinement.
     method : {"auto", "analytic", "rays"}
+    solver : {"auto", "radau", "fourier"}
+        Periodic solver of the ray search; "auto" takes Radau unless the
+        model has delayed outputs.
     xtol : float
         Absolute tolerance on ``eta`` relative to ``eta_max``.
-    **solver
+    n_steps, w_rtol, max_steps : int, float, int
+        Radau: first step count, accepted relative change of ``W`` on
+        doubling, and the largest step count tried.
+    **options
         Options of the periodic solver.
 
     Returns
     -------
     ZeroEnergyBoundary
+
+    Raises
+    ------
+    NoPeriodicResponseError
+        No periodic response to pure yaw, or (Radau) not resolved within
+        ``max_steps``.
     """
     if method not in ("auto", "analytic", "rays"):
         raise ValueError(f"unknown method {method!r}; use 'auto', 'analytic' or 'rays'")
+    if solver not in ("auto", "radau", "fourier"):
+        raise ValueError(f"unknown solver {solver!r}; use 'auto', 'radau' or 'fourier'")
     lam, A_, _, _ = (float(v) for v in _check_inputs(wavelength, A, 0.0, 0.0))
     if not A_ > 0:
         raise ValueError("the yaw amplitude A must be positive for a zero-energy boundary")
     if not (math.isfinite(eta_max) and eta_max > 0):
         raise ValueError(f"eta_max must be positive, got {eta_max!r}")
+    if int(n_eta) < 2:
+        raise ValueError(f"n_eta must be at least 2, got {n_eta!r}")
     xi_ = (
         np.linspace(0.0, 2.0 * np.pi, 72, endpoint=False)
         if xi is None
@@ -969,96 +1102,57 @@ def zero_energy_boundary(
         return _analytic_boundary(model, lam, A_, xi_, eta_max, params)
     obj, p = resolve_model(model, params)
     name = str(getattr(obj, "name", type(obj).__name__))
-    nx = xi_.size
     omega = 2.0 * np.pi * p["V"] / lam
-    kw = dict(solver)
-    kw.setdefault("resolution_tol", 1e-7)
-    n_work = int(kw.pop("n_points", 15)) | 1
-    evals = 0
-
-    def solve(eta_v, xi_v, x0):
-        # the grid only grows: every solve starts on the finest grid needed so far
-        nonlocal evals, n_work
-        evals += eta_v.size
-        om = np.full(eta_v.size, omega)
-        if x0 is not None and x0.shape[-1] != n_work:
-            x0 = fourier_interpolate(x0, n_work)
-        b = solve_periodic_batch(
-            obj, p, om, np.full(eta_v.size, A_), eta_v, xi_v, x0=x0, n_points=n_work, **kw
+    delayed = getattr(obj, "forces_delayed", None) is not None
+    if solver == "radau" and delayed:
+        raise ValueError(f"model {name!r} has a delayed output; use solver='fourier'")
+    use_radau = solver == "radau" or (solver == "auto" and not delayed)
+    W_err, N = 0.0, 0
+    search = dict(n_eta=int(n_eta), xtol=xtol)
+    try:
+        if not use_radau:
+            solve = _fourier_engine(obj, p, omega, A_, options)
+            rr = ray_roots(solve, xi_, float(eta_max), **search)
+        else:
+            solve, N, W_err = _radau_engine(
+                obj, p, omega, A_, eta_max, n_steps, w_rtol, max_steps, options
+            )
+            while True:
+                rr = ray_roots(solve, xi_, float(eta_max), wtol=W_err, **search)
+                # a posteriori: W at the roots on twice the steps must vanish to
+                # w_rtol of the largest |W| sampled (the steps were chosen on a
+                # few test points only, which may miss a hard part of the plane)
+                check, scale = _check_roots(obj, p, omega, A_, xi_, rr, N, options)
+                if check <= w_rtol * scale or 4 * N > max_steps:
+                    break
+                N *= 2
+                solve = _radau_solver(obj, p, omega, A_, N, options)
+            W_err = max(W_err, check)
+            if check > w_rtol * scale:
+                warnings.warn(
+                    f"zero_energy_boundary({name!r}): W at the roots changes by {check:.3g} J "
+                    f"(of {scale:.3g} J) on doubling the steps from {N}; the boundary is "
+                    "not resolved to w_rtol",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+    except RuntimeError as exc:
+        if isinstance(exc, NoPeriodicResponseError):
+            raise
+        raise NoPeriodicResponseError(f"{name!r}: {exc}") from None
+    if rr.failures:
+        warnings.warn(
+            f"zero_energy_boundary({name!r}, wavelength={lam:.4g} m, A={A_:.4g} rad): no "
+            f"periodic response at {rr.failures} of {rr.evaluations} points; rays through "
+            "them may miss crossings",
+            RuntimeWarning,
+            stacklevel=2,
         )
-        Wy, Wz = b.work()
-        W = np.where(b.converged, Wy + Wz, np.nan)
-        n_work = max(n_work, b.n_points)
-        return W, b.x
-
-    # pure yaw: the common origin of all rays
-    W0, x_origin = solve(np.zeros(1), np.zeros(1), None)
-    if not np.isfinite(W0[0]):
-        raise NoPeriodicResponseError(f"no periodic response of {name!r} to pure yaw motion")
-    etas = eta_max * np.arange(1, n_eta + 1) / n_eta
-    Wg = np.empty((nx, n_eta + 1))
-    Wg[:, 0] = W0[0]
-    X = [np.repeat(x_origin, nx, axis=0)]
-    for j, e in enumerate(etas, start=1):
-        x_prev = X[-1] if X[-1].shape[-1] == n_work else fourier_interpolate(X[-1], n_work)
-        W, xs = solve(np.full(nx, e), xi_, x_prev)
-        Wg[:, j] = W
-        # where no response was found, keep the last good one as the next warm start
-        if xs.shape[-1] != x_prev.shape[-1]:
-            x_prev = fourier_interpolate(x_prev, xs.shape[-1])
-        xs = np.where(np.isfinite(W)[:, None, None], xs, x_prev)
-        X.append(xs)
-    grid = np.concatenate([[0.0], etas])
-    # brackets: sign changes between neighbours on each ray
-    s = np.sign(Wg)
-    ray, seg = np.nonzero((s[:, :-1] * s[:, 1:] < 0) & np.isfinite(Wg[:, :-1] * Wg[:, 1:]))
-    roots = np.full(ray.size, np.nan)
-    if ray.size:
-        lo, hi = grid[seg].copy(), grid[seg + 1].copy()
-        flo, fhi = Wg[ray, seg].copy(), Wg[ray, seg + 1].copy()
-        xlo = np.stack(
-            [fourier_interpolate(X[k][r], n_work) for r, k in zip(ray, seg, strict=True)]
-        )
-        side = np.zeros(ray.size, dtype=int)
-        active = np.ones(ray.size, dtype=bool)
-        for _ in range(60):
-            a = np.flatnonzero(active)
-            if a.size == 0:
-                break
-            c = (lo[a] * fhi[a] - hi[a] * flo[a]) / (fhi[a] - flo[a])
-            fc, xc = solve(c, xi_[ray[a]], xlo[a])
-            failed = ~np.isfinite(fc)
-            left = (np.sign(fc) == np.sign(flo[a])) & ~failed
-            # Illinois: halve the retained end's value when the same end is kept twice
-            for j, m in enumerate(a):
-                if failed[j]:
-                    active[m] = False
-                    continue
-                if left[j]:
-                    lo[m], flo[m] = c[j], fc[j]
-                    xlo[m] = xc[j] if xc.shape[-1] == xlo.shape[-1] else xlo[m]
-                    if side[m] == -1:
-                        fhi[m] *= 0.5
-                    side[m] = -1
-                else:
-                    hi[m], fhi[m] = c[j], fc[j]
-                    if side[m] == +1:
-                        flo[m] *= 0.5
-                    side[m] = +1
-                if hi[m] - lo[m] <= xtol * eta_max or fc[j] == 0.0:
-                    roots[m] = c[j]
-                    active[m] = False
-        # unconverged brackets: the midpoint if the bracket is tight enough
-        for m in np.flatnonzero(active):
-            roots[m] = 0.5 * (lo[m] + hi[m])
-    k = int(np.bincount(ray, minlength=nx).max()) if ray.size else 0
-    eta = np.full((nx, max(k, 0)), np.nan)
-    count = np.zeros(nx, dtype=int)
-    for r, val in zip(ray, roots, strict=True):
-        eta[r, count[r]] = val
-        count[r] += 1
-    eta = np.sort(eta, axis=1)
-    return ZeroEnergyBoundary(name, lam, A_, xi_, eta, float(eta_max), float(W0[0]), evals)
+    return ZeroEnergyBoundary(
+        name, lam, A_, xi_, rr.eta, float(eta_max), rr.W_origin, rr.evaluations,
+        failures=rr.failures, solver="radau" if use_radau else "fourier", n_steps=N,
+        W_error=W_err,
+    )  # fmt: skip
 
 
 # ----------------------------------------------------------------------------
