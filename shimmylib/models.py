@@ -457,7 +457,7 @@ class TyreOnly:
         nq, nx = num.nq, len(self.states)
         T, T_X, _ = num.tyre(X, P, grad=True, grad_p=False)
         XT = np.concatenate([X, T])
-        M, F, M_X, _M_P, F_XT, _F_P = mod.dyn_jac(XT, P)
+        M, F, M_X, F_XT = mod.dyn_jac_x(XT, P)
         nX = X.shape[0]
         F_X = F_XT[:, :nX] + np.einsum("ij...,jk...->ik...", F_XT[:, nX:], T_X)
         Jfull = np.zeros((nx, nX) + batch)

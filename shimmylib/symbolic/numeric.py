@@ -9,9 +9,10 @@ The generated module (cached on disk, see :mod:`.codegen`) holds, for states
     The Magic Formula ``T = (Fyc, Mzc)`` of :mod:`shimmylib.tyres.magic_formula`
     as a function of ``S`` and ``P``, and its gradient with respect to both,
     differentiated once through its own expression graph.
-``dyn_val``/``dyn_jac``
+``dyn_val``/``dyn_jac``/``dyn_jac_x``
     Mass matrix ``M(X, P)`` and forcing ``F(X, T, P)`` (mechanical rows
-    followed by the first-order tyre equations), with derivatives.
+    followed by the first-order tyre equations), with derivatives (``_x``:
+    in the states and tyre loads only).
 ``axle_val``/``axle_jac`` (tyre-only models)
     ``A(X, P)`` and ``B(X, T, P)`` with the wheel load ``B - A q''``.
 ``struct_val``
@@ -191,6 +192,20 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
             doc="M, F and derivatives (M_X, M_P flattened over the first two axes)",
         )
     )
+    # the same without parameter derivatives (Newton on the states needs only
+    # these; the parameter part is most of the adjoint sweep's outputs)
+    prog, (vals, *grads) = reverse_gradient(list(F) + Mflat, XT, prefix="dx")
+    out = {"M": ((nq, nq), {}), "F": ((nF,), {}), "M_X": ((nq * nq, nX), {}),
+           "F_XT": ((nF, len(XT)), {})}  # fmt: skip
+    for k in range(nF):
+        out["F"][1][(k,)] = vals[k]
+        out["F_XT"][1].update({(k, j): g for j, g in enumerate(grads[k]) if g != 0})
+    for r in range(nq * nq):
+        if vals[nF + r] != 0:
+            out["M"][1][(r // nq, r % nq)] = vals[nF + r]
+        out["M_X"][1].update({(r, j): g for j, g in enumerate(grads[nF + r][:nX]) if g != 0})
+    prog.outputs = out
+    src.append(render_function("dyn_jac_x", XT, params, prog, doc="M, F, M_X and F_XT"))
     if model.axle_mass is not None:
         A, B = model.axle_mass, model.axle_forcing
         src.append(
