@@ -18,6 +18,7 @@ from shimmylib.analysis.periodic_radau import (
     RADAU_A,
     RADAU_B,
     RADAU_C,
+    eta_tangent,
     refine_steps,
     solve_periodic_radau,
 )
@@ -151,3 +152,18 @@ def test_mct_boundary_roots_have_zero_energy_by_the_fourier_solver(mct):
     W = shimmy_energy(mct, P50["V"] / 5.0, DEG, e, xi)["W"]
     scale = np.abs(shimmy_energy(mct, P50["V"] / 5.0, DEG, 0.5 * e, xi)["W"]).max()
     np.testing.assert_allclose(W, 0.0, atol=1e-5 * scale)
+
+
+def test_eta_tangent_is_the_derivative_of_the_orbit_and_of_W(mct):
+    om, A, xi = 2 * np.pi * 10.0, 4 * DEG, np.array([0.5, 2.5])
+    kw = dict(n_steps=32, tol=1e-12)
+    base = solve_periodic_radau(mct, mct.params, om, A, 0.1, xi, **kw)
+    T, dW = eta_tangent(mct, mct.params, om, A, 0.1, xi, base.X)
+    assert T.shape == base.X.shape
+    d = 1e-4
+    up = solve_periodic_radau(mct, mct.params, om, A, 0.1 + d, xi, X0=base.X, **kw)
+    dn = solve_periodic_radau(mct, mct.params, om, A, 0.1 - d, xi, X0=base.X, **kw)
+    fd = (up.X - dn.X) / (2 * d)
+    scale = np.abs(fd).max(axis=(1, 2), keepdims=True)
+    np.testing.assert_allclose(T / scale, fd / scale, atol=1e-5)
+    np.testing.assert_allclose(dW, (up.W - dn.W) / (2 * d), rtol=1e-5)

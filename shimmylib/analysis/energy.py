@@ -45,7 +45,7 @@ from ..tyres.string import MODELS as STRING_MODELS
 from ..tyres.string import StringTyre, string_transfer
 from .energy_periodic import PeriodicBatch, fourier_interpolate, solve_periodic_batch
 from .energy_rays import ray_roots
-from .periodic_radau import refine_steps, solve_periodic_radau
+from .periodic_radau import eta_tangent, refine_steps, solve_periodic_radau
 
 __all__ = [
     "NONLINEAR_MODELS",
@@ -982,6 +982,13 @@ def _radau_solver(obj, p, omega, A_, N, kw):
     return solve
 
 
+def _radau_tangent(obj, p, omega, A_):
+    def tangent(eta_v, xi_v, X):
+        return eta_tangent(obj, p, omega, A_, eta_v, xi_v, X)
+
+    return tangent
+
+
 def _check_roots(obj, p, omega, A_, xi, rr, N, kw) -> tuple[float, float]:
     """``(max |W| at the roots on 2N steps, max |W| sampled)``; inf if a check fails."""
     scale = max(
@@ -1065,7 +1072,8 @@ def zero_energy_boundary(
         Radau: first step count, accepted relative change of ``W`` on
         doubling, and the largest step count tried.
     **options
-        Options of the periodic solver.
+        Options of the periodic solver (Radau: ``tol`` defaults to
+        ``min(1e-6, w_rtol / 100)``).
 
     Returns
     -------
@@ -1114,11 +1122,16 @@ def zero_energy_boundary(
             solve = _fourier_engine(obj, p, omega, A_, options)
             rr = ray_roots(solve, xi_, float(eta_max), **search)
         else:
+            # Newton to a small fraction of the accuracy asked of W (not to rounding)
+            options = {"tol": min(1e-6, 1e-2 * w_rtol), **options}
             solve, N, W_err = _radau_engine(
                 obj, p, omega, A_, eta_max, n_steps, w_rtol, max_steps, options
             )
             while True:
-                rr = ray_roots(solve, xi_, float(eta_max), wtol=W_err, **search)
+                rr = ray_roots(
+                    solve, xi_, float(eta_max), wtol=W_err,
+                    tangent=_radau_tangent(obj, p, omega, A_), **search,
+                )  # fmt: skip
                 # a posteriori: W at the roots on twice the steps must vanish to
                 # w_rtol of the largest |W| sampled (the steps were chosen on a
                 # few test points only, which may miss a hard part of the plane)

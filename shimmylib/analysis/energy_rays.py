@@ -28,6 +28,8 @@ __all__ = ["RayRoots", "ray_roots"]
 
 #: solve(eta (m,), xi (m,), warm (m, ...) or None) -> (W (m,), states (m, ...))
 Solver = Callable[[np.ndarray, np.ndarray, np.ndarray | None], tuple[np.ndarray, np.ndarray]]
+#: tangent(eta (m,), xi (m,), states (m, ...)) -> (d states / d eta (m, ...), dW / d eta (m,))
+Tangent = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
 @dataclass(frozen=True)
@@ -81,6 +83,7 @@ def ray_roots(
     xtol: float = 1e-7,
     wtol: float = 0.0,
     max_iter: int = 40,
+    tangent: Tangent | None = None,
 ) -> RayRoots:
     """Zeros of ``W(eta)`` on the rays ``xi`` up to ``eta_max``.
 
@@ -103,6 +106,13 @@ def ray_roots(
         ``W`` itself; refining below it is pointless).
     max_iter : int
         Illinois iterations.
+    tangent : callable, optional
+        ``tangent(eta, xi, states) -> (d states / d eta, dW / d eta)``; if
+        given, the first step out of the origin starts from this first-order
+        prediction instead of the origin's solution, and the slope of ``W``
+        at the origin finds double crossings inside the first step (a
+        positive-energy island touching the origin: ``W(0)`` and ``W`` at
+        the first sample have one sign, the slope the other).
 
     Returns
     -------
@@ -131,13 +141,16 @@ def ray_roots(
     # march outwards; the start is the secant extrapolation of the last two
     # good solutions of the ray (exact for a linear tyre)
     last = np.repeat(X0, nx, axis=0)
+    slope0 = None
+    if tangent is not None:
+        T0, slope0 = tangent(np.zeros(nx), xi, last)
     before = None
     e_last = np.zeros(nx)
     e_before = np.zeros(nx)
     marching = np.ones(nx, dtype=bool)
     for e in eta_max * np.arange(1, n_eta + 1) / n_eta:
         if before is None:
-            warm = last
+            warm = last if tangent is None else last + e * T0
         else:
             f = ((e - e_last) / (e_last - e_before))[(slice(None),) + (None,) * (last.ndim - 1)]
             warm = last + f * (last - before)
@@ -178,6 +191,24 @@ def ray_roots(
                 probe_r.append(r)
                 probe_e.append(v)
                 probe_x.append(pts[r][k][2])
+    # ... and inside the first step, from the slope at the origin: the parabola
+    # W0 + s e + c e^2 through the first sample
+    if slope0 is not None:
+        for r in range(nx):
+            if len(pts[r]) < 2 or r in probe_r:
+                continue
+            (_, w0, _), (e1, w1, _) = pts[r][0], pts[r][1]
+            s0 = slope0[r]
+            if not (np.isfinite(w1) and np.isfinite(s0)) or w0 * w1 <= 0 or s0 * w0 >= 0:
+                continue
+            c = (w1 - w0 - s0 * e1) / e1**2
+            if c == 0:
+                continue
+            v = -s0 / (2 * c)
+            if 0 < v < e1 and np.sign(w0 + s0 * v + c * v * v) != np.sign(w0):
+                probe_r.append(r)
+                probe_e.append(v)
+                probe_x.append(pts[r][0][2] + v * T0[r])
     if probe_r:
         W, X = run(np.array(probe_e), xi[probe_r], np.stack(probe_x))
         for j, r in enumerate(probe_r):

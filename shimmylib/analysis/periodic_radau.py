@@ -38,7 +38,13 @@ import numpy as np
 
 from .energy_periodic import _Evaluator, wheel_input
 
-__all__ = ["RadauPeriodic", "linear_periodic_guess", "refine_steps", "solve_periodic_radau"]
+__all__ = [
+    "RadauPeriodic",
+    "eta_tangent",
+    "linear_periodic_guess",
+    "refine_steps",
+    "solve_periodic_radau",
+]
 
 _S6 = np.sqrt(6.0)
 #: Radau IIA, 3 stages: nodes c, matrix A; the weights are the last row of A
@@ -289,9 +295,10 @@ def solve_periodic_radau(
         ``(M, n_steps, 3, n)`` warm start (e.g. a neighbouring solution);
         default: the linear harmonic response.
     tol : float
-        Newton stops when the correction is below ``tol`` times the size of
-        each state's orbit (per state, so that small states count); Newton
-        converges quadratically, so the error left is of order ``tol**2``.
+        Newton stops when the correction, or the error estimated to be left
+        after it (from the contraction of successive corrections), is below
+        ``tol`` times the size of each state's orbit (per state, so that
+        small states count).
     max_iter : int
         Newton iterations per attempt.
     homotopy : tuple of float
@@ -348,6 +355,65 @@ def solve_periodic_radau(
         Mt = solver.step(G, solver.residual(X, F, h), h)[2]
         mult = np.where(ok, np.abs(np.linalg.eigvals(Mt)).max(axis=-1), np.nan)
     return RadauPeriodic(omega, A, eta, xi, N, X, W_y, W_z, ok, it, msg, mult)
+
+
+def eta_tangent(
+    model: Any,
+    p: Mapping[str, float],
+    omega: np.ndarray,
+    A: np.ndarray,
+    eta: np.ndarray,
+    xi: np.ndarray,
+    X: np.ndarray,
+    *,
+    delta: float = 1e-4,
+) -> np.ndarray:
+    """``dX/deta`` and ``dW/deta``: how the orbit and its energy move with ``eta``.
+
+    The derivative of the collocation equations ``R(X, eta) = 0`` gives
+    ``J dX/deta = -dR/deta``, solved with the same per-step elimination as a
+    Newton step (one linear solve, exact Jacobian ``J``); ``dR/deta`` is a
+    central difference of the rhs in the input (step ``delta`` in m/rad).
+    Used as the predictor ``X + d eta * dX/deta`` when marching along a ray.
+
+    Parameters
+    ----------
+    model, p, omega, A, eta, xi
+        As for :func:`solve_periodic_radau`; ``(M,)`` after broadcasting.
+    X : numpy.ndarray
+        ``(M, N, 3, n)`` converged orbits at ``eta``.
+    delta : float
+        Difference step of ``eta``.
+
+    Returns
+    -------
+    dX_deta : numpy.ndarray
+        ``(M, N, 3, n)``.
+    dW_deta : numpy.ndarray
+        ``(M,)`` derivative of the energy ``W`` (J per m/rad), a central
+        difference along the tangent.
+    """
+    omega, A, eta, xi = (
+        np.array(v)
+        for v in np.broadcast_arrays(
+            *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (omega, A, eta, xi))
+        )
+    )
+    M, N, s, n = X.shape
+    solver = _Radau(model, p, N)
+    h = 2.0 * np.pi / (omega * N)
+    u = wheel_input(solver.theta, omega, A, eta, xi)
+    _, G = solver.f_and_jac(X, u, jac=True)
+    Fp, _ = solver.f_and_jac(X, wheel_input(solver.theta, omega, A, eta + delta, xi), jac=False)
+    Fm, _ = solver.f_and_jac(X, wheel_input(solver.theta, omega, A, eta - delta, xi), jac=False)
+    dF = (Fp - Fm) / (2.0 * delta)
+    dR = -h[:, None, None, None] * np.einsum("il,mjln->mjin", RADAU_A, dF)
+    T, bad, _ = solver.step(G, dR, h)
+    T[bad] = 0.0
+    Wp = sum(_work(solver, omega, A, eta + delta, xi, X + delta * T))
+    Wm = sum(_work(solver, omega, A, eta - delta, xi, X - delta * T))
+    dW = np.where(bad, np.nan, (Wp - Wm) / (2.0 * delta))
+    return T, dW
 
 
 def _homotopy(solver, model, p, omega, A, eta, xi, fractions, tol, max_iter):
@@ -450,10 +516,14 @@ def _newton(solver: _Radau, omega, A, eta, xi, X, tol, max_iter):
         X[a[keep]] = Xn[keep]
         it[a] = k
         growth[a] = np.where(step > prev[a], growth[a] + 1, 0)
-        # converged: a full step below tol, or a full step at the rounding floor
-        # (no longer shrinking and already tiny)
+        # converged: the error left after this full step, estimated from the
+        # contraction theta = step / previous step as theta / (1 - theta) * step
+        # (Hairer & Wanner, IV.8), is below tol; or a full step at the rounding
+        # floor (no longer shrinking and already tiny)
+        theta = np.where(np.isfinite(prev[a]), step / np.maximum(prev[a], 1e-300), np.inf)
+        left = np.where(theta < 1.0, theta / (1.0 - np.minimum(theta, 0.999)) * step, np.inf)
         floor = (step >= 0.5 * prev[a]) & (step < 1e-7)
-        done = keep & (lam == 1.0) & ((step <= tol) | floor)
+        done = keep & (lam == 1.0) & ((step <= tol) | (left <= tol) | floor)
         diverged = keep & ~done & (growth[a] >= 2)
         prev[a] = step
         for m in np.flatnonzero(bad):
