@@ -1,14 +1,16 @@
-"""Benchmark: zero-energy boundaries for a polar plot (chapter 6 style).
+"""Benchmark: the zero-energy boundaries of Figs 6.4-6.6 (and a chapter 3 toy pair).
 
-Two tyre models, three excitation frequencies (5, 10, 20 Hz) at 50 km/h, yaw
-amplitude 1 deg (and 8 deg), 72 rays, eta up to 1.5 m/rad: the work behind
-one of Figs 6.4-6.6. Prints wall times; asserts nothing.
+All 24 boundaries of the three energy polar plots of chapter 6 (mct and mctr;
+V = 50 and 150 km/h; 5, 10 and 20 Hz; yaw amplitude 1 and 8 deg), with the
+settings of the book notebook and, for comparison, with the library defaults
+(finer sampling along the rays, tighter accuracy of W). Prints wall times per
+boundary and in total; asserts nothing.
 
-    python benchmarks/bench_energy.py            # mct and mctr if available
-    python benchmarks/bench_energy.py --toy      # Kluiters and a saturating tyre
+    python benchmarks/bench_energy.py                 # book settings, then defaults
+    python benchmarks/bench_energy.py --book-only
+    python benchmarks/bench_energy.py --toy           # Kluiters + saturating tyre, 1 s
 
-The nonlinear chapter 4 models come from ``shimmylib.models.tyre_only``; if
-that is missing, the script falls back to the toy pair.
+Reference (this 2-core machine, 2026-12): see the closing notes of issues 4 and 8.
 """
 
 from __future__ import annotations
@@ -19,64 +21,64 @@ import time
 import numpy as np
 
 import shimmylib as sl
-from shimmylib.analysis.energy import (
-    NoPeriodicResponseError,
-    shimmy_energy,
-    zero_energy_boundary,
-)
-from shimmylib.analysis.energy_models import SaturatingStraightTangent
-from shimmylib.tyres.linear_tyre_only import string_tyre_only
+from shimmylib.analysis.ch6_energy import energy_polar_cases
+from shimmylib.analysis.energy import shimmy_energy, zero_energy_boundary
+
+#: what book/ch6/energy-polar.ipynb uses
+BOOK = {"n_rays": 36, "n_eta": 5, "w_rtol": 1e-3}
+DEFAULTS = {"n_rays": 72}
 
 
-def models(toy: bool, params):
-    if not toy:
-        try:
-            from shimmylib.models import tyre_only
+def run(label: str, settings: dict) -> float:
+    print(f"{label}: {settings}")
+    t0 = time.perf_counter()
+    cases = energy_polar_cases(progress=lambda s: print("  " + s, flush=True), **settings)
+    total = time.perf_counter() - t0
+    by_f = {}
+    for c in cases:
+        by_f[c.frequency] = by_f.get(c.frequency, 0.0) + c.seconds
+    worst = max(cases, key=lambda c: c.seconds)
+    errs = max(c.boundary.W_error for c in cases)
+    fails = sum(c.boundary.failures for c in cases)
+    print("  per figure: " + ", ".join(f"{f:g} Hz {s:.1f} s" for f, s in by_f.items()))
+    print(f"  slowest: {worst.frequency:g} Hz {worst.label} {worst.seconds:.1f} s")
+    print(f"  largest W_error {errs:.2e} J; points without a periodic response: {fails}")
+    print(f"  all three figures: {total:.1f} s")
+    return total
 
-            return {"mct": tyre_only("mct", params), "mctr": tyre_only("mctr", params)}
-        except Exception as exc:  # noqa: BLE001 - report and fall back
-            print(f"(chapter 4 models not available: {exc!r}; using the toy pair)")
-    return {
-        "kluiters": string_tyre_only("kluiters", params),
-        "saturating": SaturatingStraightTangent(params=params),
-    }
+
+def toy() -> None:
+    from shimmylib.analysis.energy_models import SaturatingStraightTangent
+    from shimmylib.tyres.linear_tyre_only import string_tyre_only
+
+    P = sl.load_parameters().replace(V=sl.units.from_kmh(50.0))
+    xi = np.linspace(0.0, 2.0 * np.pi, 72, endpoint=False)
+    lam = 40 * P["a"]
+    for name, m in {
+        "kluiters": string_tyre_only("kluiters", P),
+        "saturating": SaturatingStraightTangent(params=P),
+    }.items():
+        t0 = time.perf_counter()
+        shimmy_energy(m, lam, np.radians(1.0), 0.2, 1.0)
+        t1 = time.perf_counter()
+        zero_energy_boundary(m, lam, np.radians(8.0), xi, eta_max=0.7)
+        t2 = time.perf_counter()
+        print(f"  {name:>10s}: one periodic solve {1e3 * (t1 - t0):6.1f} ms, "
+              f"boundary (72 rays, 8 deg) {t2 - t1:5.2f} s")  # fmt: skip
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--toy", action="store_true", help="Kluiters + saturating straight tangent")
-    ap.add_argument("--rays", type=int, default=72)
-    ap.add_argument("--amplitudes", type=float, nargs="+", default=[1.0, 8.0])
+    ap.add_argument("--toy", action="store_true", help="chapter 3 toy pair only")
+    ap.add_argument("--book-only", action="store_true", help="skip the library defaults")
     args = ap.parse_args()
-    P = sl.load_parameters().replace(V=sl.units.from_kmh(50.0))
-    V = P["V"]
-    xi = np.linspace(0.0, 2.0 * np.pi, args.rays, endpoint=False)
-    ms = models(args.toy, P)
-    print(f"V = {V:.2f} m/s, {args.rays} rays, eta_max = 1.5 m/rad")
-    # one energy evaluation, for scale
-    for name, m in ms.items():
-        t0 = time.perf_counter()
-        shimmy_energy(m, V / 10.0, np.radians(1.0), 0.2, 1.0)
-        print(f"  single periodic solve, {name} ({len(m.states)} states): "
-              f"{1e3 * (time.perf_counter() - t0):.1f} ms")  # fmt: skip
-    for A_deg in args.amplitudes:
-        total = 0.0
-        print(f"yaw amplitude {A_deg:g} deg:")
-        for name, m in ms.items():
-            for f in (5.0, 10.0, 20.0):
-                t0 = time.perf_counter()
-                try:
-                    b = zero_energy_boundary(m, V / f, np.radians(A_deg), xi, eta_max=1.5)
-                    note = (
-                        f"{b.evaluations} periodic solves, "
-                        f"{int(np.sum(np.isfinite(b.eta)))} crossings"
-                    )
-                except NoPeriodicResponseError as exc:
-                    note = f"FAILED: {str(exc)[:120]}"
-                dt = time.perf_counter() - t0
-                total += dt
-                print(f"  {name:>10s} {f:4.0f} Hz: {dt:7.2f} s  ({note})")
-        print(f"  polar plot of two models at three frequencies: {total:.1f} s")
+    if args.toy:
+        toy()
+        return
+    t_book = run("book settings", BOOK)
+    if not args.book_only:
+        t_def = run("library defaults", DEFAULTS)
+        print(f"defaults / book settings: {t_def / t_book:.1f}x")
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ __all__ = [
     "MODEL_COLORS",
     "MODE_MARKERS",
     "plot_bode_pair",
+    "plot_energy_polar_set",
     "plot_mode_sweep",
 ]
 
@@ -153,3 +154,49 @@ def plot_mode_sweep(
     if legend:
         ax_f.legend(fontsize="x-small", ncol=2)
     return axes
+
+
+def plot_energy_polar_set(
+    ax: plt.Axes,
+    cases: Sequence,
+    rmax: float,
+    rticks: Sequence[float] | None = None,
+) -> plt.Axes:
+    """Zero-energy boundaries of several tyre models in one polar plot (Figs 6.4-6.6).
+
+    The thesis's conventions: mct grey, mctr black; 50 km/h solid, 150 km/h
+    dashed; 8 deg thick, 1 deg thin; angle ``xi`` 0-330 deg every 30 deg,
+    radius ``eta`` in m/rad. Enclosed areas have ``W > 0``. Cases without a
+    crossing (no positive-energy area within ``rmax``) are left out of the
+    legend, as the thesis does.
+
+    Parameters
+    ----------
+    ax : matplotlib polar Axes
+    cases : sequence of :class:`~shimmylib.analysis.ch6_energy.EnergyPolarCase`
+    rmax : float
+        Radial limit (m/rad).
+    rticks : sequence of float, optional
+        Radial tick values.
+    """
+    for c in sorted(cases, key=lambda c: (c.tyre, -c.A_deg, -c.V_kmh)):
+        style = {
+            "color": MODEL_COLORS.get(c.tyre, "C0"),
+            "ls": "-" if c.V_kmh < 100 else "--",
+            "lw": 2.4 if c.A_deg > 4 else 1.0,
+        }
+        first = True
+        for xi, eta in c.boundary.curves():
+            ax.plot(xi, eta, label=f"{c.label} km/h" if first else None, **style)
+            first = False
+    ax.set_rmax(rmax)
+    ax.set_rmin(0.0)
+    if rticks is not None:
+        ax.set_rticks(list(rticks))
+    ax.set_thetagrids(np.arange(0, 360, 30))
+    ax.set_rlabel_position(90)
+    ax.text(np.radians(45), 1.12 * rmax, r"$\xi$", fontsize=12)
+    ax.text(np.radians(97), 0.55 * rmax, r"$\eta$ [m/rad]", fontsize=9, rotation=90)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.08, 1.02), fontsize=8,
+              title="model: A [deg]; V", title_fontsize=8)  # fmt: skip
+    return ax

@@ -1,0 +1,161 @@
+"""Energy polar plots with the tyre belt (Figs 6.4-6.6).
+
+Zero-energy boundaries ``W(eta, xi) = 0`` (eqs 3.5-3.6 and 6.3) of the
+tyre-only models mct and mctr at one excitation frequency, for the speeds and
+yaw amplitudes of the thesis. Every boundary is one call of
+:func:`shimmylib.analysis.energy.zero_energy_boundary` (Radau collocation of
+the forced periodic response, root finding along rays); this module only
+sets up the grid of cases, times them and reports progress.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import warnings
+from collections.abc import Callable, Iterable, Mapping
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..parameters import load_parameters
+from ..units import from_deg, from_kmh
+from .energy import ZeroEnergyBoundary, zero_energy_boundary
+
+__all__ = ["EnergyPolarCase", "RADIAL_LIMIT", "energy_polar_cases"]
+
+#: radial axis limit of Figs 6.4, 6.5 and 6.6 (m/rad) by excitation frequency (Hz)
+RADIAL_LIMIT: dict[float, float] = {5.0: 1.5, 10.0: 1.0, 20.0: 0.6}
+
+
+@dataclass(frozen=True)
+class EnergyPolarCase:
+    """One boundary of an energy polar plot and what it cost.
+
+    Attributes
+    ----------
+    tyre : str
+        "mct" or "mctr".
+    frequency : float
+        Excitation frequency (Hz); the wavelength is ``V / frequency``.
+    V_kmh : float
+        Forward speed (km/h).
+    A_deg : float
+        Yaw amplitude (deg).
+    boundary : ZeroEnergyBoundary
+    seconds : float
+        Wall time of the boundary.
+    """
+
+    tyre: str
+    frequency: float
+    V_kmh: float
+    A_deg: float
+    boundary: ZeroEnergyBoundary
+    seconds: float
+
+    @property
+    def label(self) -> str:
+        """Legend text in the thesis's convention: "model: amplitude [deg]; V [km/h]"."""
+        return f"{self.tyre}: {self.A_deg:g}; {self.V_kmh:g}"
+
+
+def _one_case(case: tuple, P: Mapping[str, float], xi: np.ndarray, options: dict):
+    """One boundary (run in a worker process); returns the case and its warnings."""
+    from ..models import tyre_only  # the chapter 4 models (generated code, cached)
+
+    tyre, V_kmh, f, A_deg = case
+    p = {**P, "V": from_kmh(V_kmh)}
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        b = zero_energy_boundary(
+            tyre_only(tyre, p), p["V"] / f, from_deg(A_deg), xi,
+            eta_max=RADIAL_LIMIT.get(f, 1.0), **options,
+        )  # fmt: skip
+    out = EnergyPolarCase(tyre, f, V_kmh, A_deg, b, time.perf_counter() - t0)
+    return out, [str(w.message) for w in caught]
+
+
+def energy_polar_cases(
+    frequencies: Iterable[float] = (5.0, 10.0, 20.0),
+    *,
+    tyres: Iterable[str] = ("mct", "mctr"),
+    speeds_kmh: Iterable[float] = (50.0, 150.0),
+    amplitudes_deg: Iterable[float] = (1.0, 8.0),
+    n_rays: int = 36,
+    params: Mapping[str, float] | None = None,
+    workers: int | None = None,
+    progress: Callable[[str], None] | None = None,
+    **options: float,
+) -> list[EnergyPolarCase]:
+    """Zero-energy boundaries of the tyre-only models for Figs 6.4-6.6.
+
+    Parameters
+    ----------
+    frequencies : iterable of float
+        Excitation frequencies (Hz). The search radius is the thesis's radial
+        axis limit (:data:`RADIAL_LIMIT`), 1.0 m/rad for other frequencies.
+    tyres, speeds_kmh, amplitudes_deg : iterables
+        The cases; every combination is computed.
+    n_rays : int
+        Rays ``xi = const``, evenly spaced over a full turn.
+    params : mapping, optional
+        SI parameters; default :func:`shimmylib.load_parameters`.
+    workers : int, optional
+        Worker processes (the cases are independent); default: the number of
+        CPUs, at most 4. ``1`` computes in this process.
+    progress : callable, optional
+        Called with one line of text after every boundary (e.g. ``print``).
+    **options
+        Passed to :func:`~shimmylib.analysis.energy.zero_energy_boundary`
+        (``n_eta``, ``w_rtol``, ...).
+
+    Returns
+    -------
+    list of EnergyPolarCase
+        In the order tyre, speed, frequency, amplitude. Warnings of the
+        boundary search (points without a periodic response, unresolved
+        roots) are re-issued here.
+    """
+    from .. import models  # noqa: F401 - imported once here, inherited by forked workers
+
+    if int(n_rays) < 8:
+        raise ValueError(f"n_rays must be at least 8 for a closed curve, got {n_rays!r}")
+    P = dict(load_parameters() if params is None else params)
+    xi = np.linspace(0.0, 2.0 * np.pi, int(n_rays), endpoint=False)
+    cases = [
+        (str(t), float(V), float(f), float(A))
+        for t in tyres
+        for V in speeds_kmh
+        for f in frequencies
+        for A in amplitudes_deg
+    ]
+    n_workers = min(4, os.cpu_count() or 1) if workers is None else int(workers)
+    if n_workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers!r}")
+    done: dict[tuple, EnergyPolarCase] = {}
+
+    def report(c: EnergyPolarCase, msgs: list[str]) -> None:
+        done[(c.tyre, c.V_kmh, c.frequency, c.A_deg)] = c
+        for m in msgs:
+            warnings.warn(m, RuntimeWarning, stacklevel=3)
+        if progress is not None:
+            b = c.boundary
+            progress(
+                f"[{len(done)}/{len(cases)}] {c.frequency:4.0f} Hz  {c.label:<16s} "
+                f"{c.seconds:5.1f} s  N = {b.n_steps:4d}  W(0) = {b.W_origin:+.4f} J"
+            )
+
+    if n_workers == 1 or len(cases) == 1:
+        for case in cases:
+            report(*_one_case(case, P, xi, options))
+    else:
+        # the large amplitudes of the belt model take longest: submit them first
+        order = sorted(cases, key=lambda c: (-c[3], c[0] != "mctr"))
+        with ProcessPoolExecutor(min(n_workers, len(cases))) as pool:
+            futures = [pool.submit(_one_case, c, P, xi, options) for c in order]
+            for fut in as_completed(futures):
+                report(*fut.result())
+    return [done[c] for c in cases]
