@@ -420,3 +420,12 @@ def test_settling_fallback_when_newton_fails_from_rest():
         shimmy_energy(m, *args, max_iter=2)
     W = shimmy_energy(m, *args, max_iter=2, settle_periods=8)["W"]
     assert W == pytest.approx(ref, rel=1e-9)
+
+
+@pytest.mark.parametrize("lam_over_a", [10.0, 40.0])
+def test_boundary_area_converges_to_the_circle_area(lam_over_a):
+    P = shimmylib.load_parameters().replace(V=shimmylib.units.from_kmh(50.0))
+    circ = zero_energy_circle("von_schlippe", lam_over_a * P["a"], P)
+    xi = np.linspace(0.0, 2.0 * np.pi, 720, endpoint=False)
+    b = zero_energy_boundary("von_schlippe", lam_over_a * P["a"], DEG, xi, P, eta_max=10.0)
+    assert b.area() == pytest.approx(np.pi * float(circ["radius"]) ** 2, rel=1e-3)

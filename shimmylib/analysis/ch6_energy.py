@@ -23,7 +23,7 @@ from ..parameters import load_parameters
 from ..units import from_deg, from_kmh
 from .energy import ZeroEnergyBoundary, zero_energy_boundary
 
-__all__ = ["EnergyPolarCase", "RADIAL_LIMIT", "energy_polar_cases"]
+__all__ = ["EnergyPolarCase", "RADIAL_LIMIT", "RayEnergy", "energy_polar_cases", "ray_energy"]
 
 #: radial axis limit of Figs 6.4, 6.5 and 6.6 (m/rad) by excitation frequency (Hz)
 RADIAL_LIMIT: dict[float, float] = {5.0: 1.5, 10.0: 1.0, 20.0: 0.6}
@@ -159,3 +159,82 @@ def energy_polar_cases(
             for fut in as_completed(futures):
                 report(*fut.result())
     return [done[c] for c in cases]
+
+
+@dataclass(frozen=True)
+class RayEnergy:
+    """Energy and slip along one ray ``xi = const`` of the polar plane.
+
+    Attributes
+    ----------
+    eta : numpy.ndarray
+        Amplitude ratios (m/rad).
+    W : numpy.ndarray
+        Shimmy energy per period (J); ``nan`` where no periodic response.
+    W_per_A2 : numpy.ndarray
+        ``W / A^2`` (J/rad^2): independent of ``A`` for a linear tyre.
+    max_slip_deg : numpy.ndarray
+        Largest ``|alpha_c|`` of the contact patch over the period (deg).
+    max_Fyc : numpy.ndarray
+        Largest ``|F_yc|`` at the contact patch over the period (N).
+    """
+
+    eta: np.ndarray
+    W: np.ndarray
+    W_per_A2: np.ndarray
+    max_slip_deg: np.ndarray
+    max_Fyc: np.ndarray
+
+
+def ray_energy(
+    tyre: str,
+    frequency: float,
+    V_kmh: float,
+    A_deg: float,
+    xi: float,
+    eta: np.ndarray,
+    *,
+    n_steps: int = 32,
+    params: Mapping[str, float] | None = None,
+) -> RayEnergy:
+    """``W`` along the ray ``xi`` (rad) by Radau collocation, all points in one batch.
+
+    Parameters
+    ----------
+    tyre : {"mct", "mctr"}
+    frequency, V_kmh, A_deg : float
+        Excitation frequency (Hz), speed (km/h), yaw amplitude (deg).
+    xi : float
+        Phase lead of the lateral motion (rad).
+    eta : array_like
+        Increasing amplitude ratios (m/rad), starting at or near 0.
+    n_steps : int
+        Radau steps per period.
+    params : mapping, optional
+
+    Returns
+    -------
+    RayEnergy
+    """
+    from ..models import tyre_only
+    from .energy_periodic import wheel_input
+    from .periodic_radau import solve_periodic_radau
+
+    eta = np.asarray(eta, dtype=float)
+    if eta.ndim != 1 or np.any(np.diff(eta) <= 0) or eta[0] < 0:
+        raise ValueError("eta must be a 1-D array of increasing values >= 0")
+    P = dict(load_parameters() if params is None else params)
+    p = {**P, "V": from_kmh(float(V_kmh))}
+    m = tyre_only(tyre, p)
+    om, A = 2.0 * np.pi * float(frequency), from_deg(float(A_deg))
+    # all points at once (a batch is far cheaper than one solve after another);
+    # the amplitude homotopy of the solver takes care of the hard ones
+    r = solve_periodic_radau(m, m.params, om, A, eta, xi, n_steps=n_steps)
+    x = r.x_grid()  # (M, n, N)
+    th = 2.0 * np.pi * np.arange(x.shape[2]) / x.shape[2]
+    u = wheel_input(th, r.omega, r.A, r.eta, r.xi)  # (6, M, N)
+    out = m.outputs(x.transpose(1, 0, 2), u)
+    ok = r.converged
+    slip = np.where(ok, np.max(np.abs(out["alpha_c_deg"]), axis=-1), np.nan)
+    Fyc = np.where(ok, np.max(np.abs(out["Fyc"]), axis=-1), np.nan)
+    return RayEnergy(eta, r.W, r.W / A**2, slip, Fyc)

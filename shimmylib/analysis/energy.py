@@ -902,6 +902,19 @@ class ZeroEnergyBoundary:
             out.append((ring_xi, ring_eta))
         return out
 
+    def area(self) -> float:
+        """Area of the positive-energy region in the ``(eta cos xi, eta sin xi)`` plane.
+
+        The polygon of :meth:`curves` (shoelace formula), in (m/rad)^2: a
+        measure of how many motions feed energy (converges with the ray count;
+        a region cut off by ``eta_max`` counts up to ``eta_max``).
+        """
+        total = 0.0
+        for xi, eta in self.curves():
+            x, y = eta * np.cos(xi), eta * np.sin(xi)
+            total += 0.5 * abs(float(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1])))
+        return total
+
 
 def _analytic_boundary(model, wavelength, A, xi, eta_max, params) -> ZeroEnergyBoundary:
     lo, hi = zero_energy_eta(model, wavelength, xi, params)
