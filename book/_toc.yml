@@ -18,6 +18,7 @@ parts:
           - file: ch5/bistability
       - file: ch6/frequency-response
         sections:
+          - file: ch6/energy
           - file: ch6/modes
           - file: ch6/stability
           - file: ch6/limit-cycle
