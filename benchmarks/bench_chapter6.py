@@ -6,9 +6,8 @@
 * Figs 6.2-6.3: exact frequency responses, 2 tyres x 2 inputs x 2 speeds x 600 frequencies;
 * Figs 6.7-6.11: tracked mode sweeps (mctr, 161 values of e);
 * Figs 6.12-6.14: one Hopf map (mctr, (e, k_psi), 150 km/h) with its eigenvalue grid;
-* Figs 6.4-6.6: one zero-energy boundary of mct and of mctr (5 Hz, 50 km/h, 1 deg,
-  24 rays) by the chapter 3 periodic solver, the unit of work of the 24 boundaries of
-  the three figures.
+* Figs 6.4-6.6: the 24 zero-energy boundaries (Radau collocation + ray search, two
+  worker processes); ``bench_energy.py`` times them one by one.
 """
 
 from __future__ import annotations
@@ -55,17 +54,10 @@ def main() -> None:
                         [20e3, 40e3], (np.linspace(0, 0.5, 51), np.linspace(5e3, 45e3, 41)),
                         V=150 / 3.6, zeta_s=0.02))  # fmt: skip
     if not args.skip_energy:
-        from shimmylib.analysis.energy import NoPeriodicResponseError, zero_energy_boundary
+        from shimmylib.analysis.ch6_energy import energy_polar_cases
 
-        for name, t in tyres.items():
-            V = 50 / 3.6
-            try:
-                _t(f"Figs 6.4-6.6: one boundary {name}, 5 Hz, 50 km/h, 1 deg, 24 rays",
-                   lambda t=t, V=V: zero_energy_boundary(
-                       t, V / 5.0, np.radians(1.0), np.linspace(0, 2 * np.pi, 24, endpoint=False),
-                       {**t.params, "V": V}, eta_max=1.5, n_eta=8))  # fmt: skip
-            except NoPeriodicResponseError as exc:
-                print(f"  {name}: {exc}")
+        _t("Figs 6.4-6.6: all 24 boundaries, book settings (per case: bench_energy.py)",
+           lambda: energy_polar_cases(n_rays=36, n_eta=5, w_rtol=1e-3))  # fmt: skip
 
 
 if __name__ == "__main__":
