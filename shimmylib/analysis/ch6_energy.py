@@ -132,7 +132,9 @@ def energy_polar_cases(
         for f in frequencies
         for A in amplitudes_deg
     ]
-    n_workers = min(4, os.cpu_count() or 1) if workers is None else int(workers)
+    # the CPUs this process may use (a container may allow fewer than the host has)
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    n_workers = min(4, cpus or 1) if workers is None else int(workers)
     if n_workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers!r}")
     done: dict[tuple, EnergyPolarCase] = {}
