@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from shimmylib.analysis import bifurcation as sb
+from shimmylib.thesis import chapter5 as sb
 from shimmylib.units import from_kmh
 
 
@@ -44,7 +44,7 @@ def main() -> None:
     )
     sim = sb.shimmy_model("mct", zeta_s=0.02, e=0.41, V=from_kmh(200.0))
     _timed("simulate mct 1 s at 200 km/h (Radau, rtol 1e-5)",
-           lambda: sb.simulate(sim, 1.0, 1.0, rtol=1e-5, atol=1e-7))  # fmt: skip
+           lambda: sb.free_response(sim, 1.0, 1.0, rtol=1e-5, atol=1e-7))  # fmt: skip
 
 
 if __name__ == "__main__":

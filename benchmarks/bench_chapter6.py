@@ -30,10 +30,10 @@ def main() -> None:
     ap.add_argument("--skip-energy", action="store_true")
     args = ap.parse_args()
 
-    from shimmylib.analysis.ch6_stability import hopf_map
     from shimmylib.analysis.frequency_response import frequency_response
     from shimmylib.analysis.modes import mode_sweep
     from shimmylib.models import trailing_wheel, tyre_only
+    from shimmylib.thesis.ch6_stability import hopf_map
 
     tyres = _t(
         "tyre_only mct, mctr (cached code)", lambda: {n: tyre_only(n) for n in ("mct", "mctr")}
@@ -54,7 +54,7 @@ def main() -> None:
                         [20e3, 40e3], (np.linspace(0, 0.5, 51), np.linspace(5e3, 45e3, 41)),
                         V=150 / 3.6, zeta_s=0.02))  # fmt: skip
     if not args.skip_energy:
-        from shimmylib.analysis.ch6_energy import energy_polar_cases
+        from shimmylib.thesis.ch6_energy import energy_polar_cases
 
         _t("Figs 6.4-6.6: all 24 boundaries, book settings (per case: bench_energy.py)",
            lambda: energy_polar_cases(n_rays=36, n_eta=5, w_rtol=1e-3))  # fmt: skip

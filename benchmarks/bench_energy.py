@@ -21,8 +21,8 @@ import time
 import numpy as np
 
 import shimmylib as sl
-from shimmylib.analysis.ch6_energy import energy_polar_cases
-from shimmylib.analysis.energy import shimmy_energy, zero_energy_boundary
+from shimmylib.energy import shimmy_energy, zero_energy_boundary
+from shimmylib.thesis.ch6_energy import energy_polar_cases
 
 #: what book/ch6/energy-polar.ipynb uses
 BOOK = {"n_rays": 36, "n_eta": 5, "w_rtol": 1e-3}
@@ -48,7 +48,7 @@ def run(label: str, settings: dict) -> float:
 
 
 def toy() -> None:
-    from shimmylib.analysis.energy_models import SaturatingStraightTangent
+    from shimmylib.tyres.examples import SaturatingStraightTangent
     from shimmylib.tyres.linear_tyre_only import string_tyre_only
 
     P = sl.load_parameters().replace(V=sl.units.from_kmh(50.0))

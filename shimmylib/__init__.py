@@ -41,15 +41,23 @@ __version__ = "0.1.0"
 _LAZY = {
     "trailing_wheel": "shimmylib.models",
     "tyre_only": "shimmylib.models",
-    "shimmy_energy": "shimmylib.analysis.energy",
-    "periodic_response": "shimmylib.analysis.energy",
-    "zero_energy_boundary": "shimmylib.analysis.energy",
-    "energy_by_simulation": "shimmylib.analysis.energy",
-    "NoPeriodicResponseError": "shimmylib.analysis.energy",
+    "shimmy_energy": "shimmylib.energy",
+    "periodic_response": "shimmylib.energy",
+    "zero_energy_boundary": "shimmylib.energy",
+    "energy_by_simulation": "shimmylib.energy",
+    "NoPeriodicResponseError": "shimmylib.energy",
     "simulate": "shimmylib.analysis.simulate",
     "SimulationError": "shimmylib.analysis.simulate",
     "eigenvalues": "shimmylib.analysis.linear",
-    "stability_map": "shimmylib.analysis.linear",
+    "eigenvalue_map": "shimmylib.analysis.linear",
+    "stability_map": "shimmylib.analysis.studies",
+    "StabilityMap": "shimmylib.analysis.studies",
+    "modes": "shimmylib.analysis.studies",
+    "limit_cycles": "shimmylib.analysis.studies",
+    "SimulationResult": "shimmylib.analysis.simulate",
+    "energy": "shimmylib.energy",
+    "periodic": "shimmylib.periodic",
+    "thesis": "shimmylib.thesis",
     "mode_properties": "shimmylib.analysis.linear",
     "hurwitz_stable": "shimmylib.analysis.linear",
     "von_schlippe_eigenvalues": "shimmylib.analysis.linear",
@@ -57,7 +65,7 @@ _LAZY = {
     "symbolic": "shimmylib.symbolic",
 }
 
-_LAZY_MODULES = {"continuation", "symbolic"}
+_LAZY_MODULES = {"continuation", "symbolic", "energy", "periodic", "thesis"}
 
 __all__ = [
     "ParameterError",

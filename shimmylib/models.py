@@ -100,6 +100,26 @@ class _Numeric:
         self.validate(P)
         return P
 
+    def admissible(self, P: np.ndarray) -> np.ndarray:
+        """Which columns of a parameter batch ``P`` (n_params, m) pass the cheap checks.
+
+        The positivity of the entries of ``_POSITIVE``, the rim masses and the
+        range of zeta_s, vectorised; the structure check of :meth:`validate`
+        (positive definite linearised structure) is left out.
+        """
+        P = np.asarray(P, dtype=float)
+        ix = self._index
+        ok = np.all(np.isfinite(P), axis=0)
+        for name in _POSITIVE:
+            if name in ix:
+                ok &= P[ix[name]] > 0
+        for names in (("m_w", "m_c"), ("m_w", "m_b", "m_c"), ("I_wz", "I_bz", "I_cz")):
+            if all(n in ix for n in names) and (self._mod.TYRE == "mctr" or len(names) == 2):
+                ok &= P[ix[names[0]]] - sum(P[ix[n]] for n in names[1:]) > 0
+        if "zeta_s" in ix:
+            ok &= (P[ix["zeta_s"]] >= 0) & (P[ix["zeta_s"]] < 1)
+        return ok
+
     def validate(self, P: np.ndarray) -> None:
         ix = self._index
         for name, why in _POSITIVE.items():
@@ -165,7 +185,49 @@ def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.moveaxis(np.linalg.solve(Mb, bb), (-2, -1), (0, 1))
 
 
-class TrailingWheel(ODE):
+class _GeneratedModel:
+    """What the trailing wheel and the tyre-only models share: parameters by vector."""
+
+    _num: _Numeric
+
+    @property
+    def param_names(self) -> list[str]:
+        """The parameters the model reads, in the order of :meth:`param_vector`."""
+        return list(self._num.param_names)
+
+    def param_vector(self, p: Mapping[str, float] | None = None) -> np.ndarray:
+        """The validated parameter vector of ``p`` (default ``self.params``), as the code reads it.
+
+        Raises
+        ------
+        ParameterError, StructureError
+            A parameter missing or not physical.
+        """
+        return self._num.pvec(self.params if p is None else p)
+
+    def admissible(self, P: np.ndarray) -> np.ndarray:
+        """Bool mask of the admissible columns of a batch of parameter vectors ``(n_params, m)``.
+
+        Positive masses, inertias, speeds, loads and relaxation lengths, and
+        ``0 <= zeta_s < 1``; what :meth:`param_vector` checks, less the
+        positive definiteness of the linearised structure.
+        """
+        return self._num.admissible(P)
+
+    def _P(self, p):
+        if p is None or isinstance(p, Mapping):
+            return self._num.pvec(self.params if p is None else p)
+        P = p if isinstance(p, list) else np.asarray(p, dtype=float)
+        if len(P) != len(self._num.param_names):
+            raise ParameterError(
+                f"a parameter vector of the model {self._num._mod.NAME} has "
+                f"{len(self._num.param_names)} entries ({', '.join(self._num.param_names)}), "
+                f"not {len(P)}"
+            )
+        return P
+
+
+class TrailingWheel(_GeneratedModel, ODE):
     """The trailing wheel with a nonlinear tyre model, as a continuation problem.
 
     Built by :func:`trailing_wheel`. States ``x = q + dq/dt + z`` with
@@ -202,8 +264,22 @@ class TrailingWheel(ODE):
         """The trivial equilibrium x = 0 (straight running)."""
         return np.zeros(len(self.states))
 
-    def _P(self, p):
-        return self._num.pvec(self.params if p is None else p)
+    @property
+    def coordinates(self) -> list[str]:
+        """The generalised coordinates ``q`` (the first ``nq`` states)."""
+        return list(self.states[: self._num.nq])
+
+    def mass_matrix(self, x=None, p=None) -> np.ndarray:
+        """Mass matrix ``M(q)`` (nq, nq) of the second-order equations ``M q'' = F``.
+
+        At the state ``x`` (default the equilibrium) and parameters ``p``
+        (default ``self.params``).
+        """
+        X = self.equilibrium if x is None else np.asarray(x, dtype=float)
+        P = self._P(p)
+        T = self._num.tyre(X, P, grad=False)
+        M, _ = self._mod.dyn_val(np.concatenate([X, T]), P)
+        return np.atleast_2d(np.asarray(M, dtype=float))
 
     # -- evaluation -----------------------------------------------------------
     def _rhs(self, X: np.ndarray, P: np.ndarray) -> np.ndarray:
@@ -244,7 +320,11 @@ class TrailingWheel(ODE):
         return self._rhs(np.asarray(x, dtype=float), self._P(p))
 
     def f_batch(self, X, p=None) -> np.ndarray:
-        """dx/dt at many states: ``X`` (n, m) -> (n, m)."""
+        """dx/dt at many states: ``X`` (n, m) -> (n, m).
+
+        ``p`` is a mapping, or parameter vectors ``(n_params, m)`` in the order
+        of :attr:`param_names` (one per column of ``X``; see :meth:`admissible`).
+        """
         return self._rhs(np.asarray(X, dtype=float), self._P(p))
 
     def jac(self, x, p=None) -> np.ndarray:
@@ -252,7 +332,10 @@ class TrailingWheel(ODE):
         return self._jacs(np.asarray(x, dtype=float), self._P(p), need_p=False)[0]
 
     def jac_batch(self, X, p=None) -> np.ndarray:
-        """State Jacobians at many states: (n, m) -> (m, n, n)."""
+        """State Jacobians at many states: (n, m) -> (m, n, n).
+
+        ``p`` as for :meth:`f_batch`: a mapping or one parameter vector per column.
+        """
         J = self._jacs(np.asarray(X, dtype=float), self._P(p), need_p=False)[0]
         return np.moveaxis(J, -1, 0)
 
@@ -269,7 +352,7 @@ class TrailingWheel(ODE):
         return JP[:, self._num._index[name]]
 
     def jac_params(self, x, p=None) -> np.ndarray:
-        """df/dp for every parameter at once: (n, n_params), columns as ``self.params``."""
+        """df/dp for every parameter at once: (n, n_params), columns as :attr:`param_names`."""
         return self._jacs(np.asarray(x, dtype=float), self._P(p))[1]
 
     def ivp_functions(self, p=None, u=None):
@@ -362,7 +445,7 @@ def trailing_wheel(
     return TrailingWheel(_check_tyre(tyre), bool(lateral), params, _check_zeta7(zeta7))
 
 
-class TyreOnly:
+class TyreOnly(_GeneratedModel):
     """A tyre model driven by a prescribed wheel-centre motion (tyre-only protocol).
 
     ``u = [y_w, dy_w, ddy_w, psi, dpsi, ddpsi]``; :meth:`forces` returns the
@@ -383,8 +466,10 @@ class TyreOnly:
         self.params: dict[str, float] = dict(self._num.default_params)
         self._num.pvec(self.params)
 
-    def _P(self, p):
-        return self._num.pvec(self.params if p is None else p)
+    @property
+    def coordinates(self) -> list[str]:
+        """The tyre's generalised coordinates (the first ``nq`` states; none for m)."""
+        return list(self.states[: self._num.nq])
 
     @staticmethod
     def _xu(x, u):
@@ -398,6 +483,16 @@ class TyreOnly:
         x = np.broadcast_to(x, x.shape[:1] + batch)
         u = np.broadcast_to(u, u.shape[:1] + batch)
         return np.concatenate([x, u]), batch
+
+    def evaluate(self, x, u, p=None, *, load: bool = True):
+        """``(xdot, load, T)`` at states ``x`` and inputs ``u`` (batched along columns).
+
+        ``load`` is ``(Fy, Mz)`` on the wheel (None with ``load=False``) and
+        ``T`` the force and moment at the contact patch. ``p`` is a mapping or
+        a parameter vector whose entries may be arrays broadcasting with the
+        batch (see :meth:`param_vector`).
+        """
+        return self._eval(x, u, p, load=load)
 
     def _eval(self, x, u, p, P=None, load=True):
         num, mod = self._num, self._mod
@@ -478,6 +573,24 @@ class TyreOnly:
             L_X = L_X - np.einsum("ijk...,j...->ik...", A_X, qdd)
             L_X = L_X - np.einsum("ij...,jk...->ik...", A_, dqdd)
         return Jfull[:, :nx], Jfull[:, nx:], L_X[:, :nx], L_X[:, nx:]
+
+    def coordinate_matrices(self, p=None, *, validate: bool = True):
+        """Mass and stiffness matrices ``(M, K)`` of the tyre's coordinates at rest (u = 0).
+
+        ``K = -dF/dq`` of the second-order equations ``M q'' = F``. With
+        ``validate=False`` the parameters are not checked, for a sub-structure
+        such as the free belt (contact patch mass and stiffnesses set to zero).
+        """
+        if validate:
+            P = self._P(p)
+        else:
+            src = self.params if p is None else p
+            P = np.array([src[n] for n in self._num.param_names], dtype=float)
+        nq = self._num.nq
+        X = np.zeros(len(self.states) + len(INPUT_NAMES) + 2)
+        with np.errstate(all="ignore"):
+            M, _F, _MX, _MP, F_XT, _FP = self._mod.dyn_jac(X, P)
+        return np.atleast_2d(M), -F_XT[:nq, :nq]
 
     def state_space(self, p=None):
         """Linearisation at rest (x = 0, u = 0): ``(A, B, C, D)`` for frequency responses.

@@ -277,6 +277,53 @@ class ParameterSet(Mapping[str, float]):
             new[name] = _dc_replace(e, value=value, source=f"{e.source}, replaced")
         return ParameterSet(new)
 
+    def with_tyre(self, tyre: ParameterSet) -> ParameterSet:
+        """This set with the tyre's entries taken from ``tyre`` (e.g. :func:`~shimmylib.read_tir`).
+
+        Only the entries a tyre property file gives change: the nominal load
+        ``F_z0``, the unloaded radius ``R_0`` and the Magic Formula
+        coefficients. The operating load ``F_z``, the speed, the suspension and
+        the tyre's structural parameters (relaxation lengths, contact patch,
+        rigid ring) stay as they are in this set.
+
+        Parameters
+        ----------
+        tyre : ParameterSet
+            A tyre's parameters, as returned by :func:`shimmylib.read_tir`
+            (their sources name the file and line).
+
+        Returns
+        -------
+        ParameterSet
+
+        Raises
+        ------
+        ParameterError
+            ``tyre`` holds a name that is not a tyre property-file entry, or
+            misses one.
+        """
+        from .tyres.magic_formula import MF_PARAMETER_NAMES  # tyres import this module
+
+        if not isinstance(tyre, ParameterSet):
+            raise ParameterError(
+                "with_tyre needs a ParameterSet such as read_tir returns, "
+                f"not {type(tyre).__name__}"
+            )
+        names = set(MF_PARAMETER_NAMES)
+        extra = sorted(set(tyre) - names)
+        if extra:
+            raise ParameterError(
+                "with_tyre takes the tyre property-file entries only (nominal load, radius, "
+                f"Magic Formula coefficients); not {', '.join(extra)}"
+            )
+        missing = sorted(names - set(tyre))
+        if missing:
+            raise ParameterError(f"the tyre's parameters miss {', '.join(missing)}")
+        new = dict(self._entries)
+        for name in MF_PARAMETER_NAMES:
+            new[name] = tyre._entries[name]
+        return ParameterSet(new)
+
     def subset(self, names) -> dict[str, float]:
         """Plain dict of the named values (for solvers that take a dict)."""
         return {n: self[n] for n in names}

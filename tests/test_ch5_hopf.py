@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from shimmylib import continuation as cont
-from shimmylib.analysis import bifurcation as sb
+from shimmylib.thesis import chapter5 as sb
 
 
 @pytest.fixture(scope="module")

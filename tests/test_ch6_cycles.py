@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shimmylib.analysis.ch6_cycles import confirm_by_simulation, cycle_from_simulation
+from shimmylib.thesis.ch6_cycles import confirm_by_simulation, cycle_from_simulation
 
 
 def test_fig_6_17_cycle_period_and_amplitude_agree_with_simulation():

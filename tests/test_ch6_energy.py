@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shimmylib.analysis.ch6_energy import RADIAL_LIMIT, energy_polar_cases
+from shimmylib.thesis.ch6_energy import RADIAL_LIMIT, energy_polar_cases
 
 
 def test_worker_processes_give_the_serial_result():

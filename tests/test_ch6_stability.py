@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shimmylib.analysis.ch6_stability import crossings, hopf_map
+from shimmylib.thesis.ch6_stability import crossings, hopf_map
 
 
 @pytest.mark.parametrize("tyre", ["mct"])

@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import brentq
 
 import shimmylib
-from shimmylib.analysis.energy import (
+from shimmylib.energy import (
     NoPeriodicResponseError,
     energy_by_simulation,
     energy_components,
@@ -18,7 +18,7 @@ from shimmylib.analysis.energy import (
     zero_energy_circle,
     zero_energy_eta,
 )
-from shimmylib.analysis.energy_models import SaturatingStraightTangent
+from shimmylib.tyres.examples import SaturatingStraightTangent
 from shimmylib.tyres.linear_tyre_only import (
     LinearStringTyreOnly,
     VonSchlippeTyreOnly,
@@ -146,7 +146,7 @@ def test_pure_yaw_feeds_energy_above_critical_wavelength():
     below = a * np.geomspace(3.0, lam0 / a * 0.999, 200)
     assert np.all(shimmy_energy("von_schlippe", above, 1.0 * DEG, 0.0, 0.0)["W"] > 0)
     assert np.all(shimmy_energy("von_schlippe", below, 1.0 * DEG, 0.0, 0.0)["W"] < 0)
-    assert shimmylib.analysis.energy.critical_wavelength("von_schlippe") == pytest.approx(
+    assert shimmylib.energy.critical_wavelength("von_schlippe") == pytest.approx(
         lam0, rel=1e-10
     )
 

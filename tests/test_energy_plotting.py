@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from shimmylib.analysis import energy as en  # noqa: E402
+from shimmylib import energy as en  # noqa: E402
 from shimmylib.plotting import energy as pe  # noqa: E402
 
 a = 0.05
@@ -25,7 +25,7 @@ def test_motion_and_power_figure():
     plt.close(fig)
     no_line = en.periodic_response(en.resolve_model("kluiters")[0], 40 * a, DEG, 0.1, 1.0)
     assert no_line.y1 is not None  # Kluiters exposes its contact line too
-    from shimmylib.analysis.energy_models import SaturatingStraightTangent
+    from shimmylib.tyres.examples import SaturatingStraightTangent
 
     sat = en.periodic_response(SaturatingStraightTangent(), 40 * a, DEG, 0.1, 1.0)
     with pytest.raises(ValueError, match="contact line"):

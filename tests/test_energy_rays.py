@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shimmylib.analysis.energy_rays import ray_roots
+from shimmylib.energy.rays import ray_roots
 
 
 def _island(eps: float):

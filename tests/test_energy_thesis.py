@@ -1,4 +1,4 @@
-"""The investigation of the printed energies of Figs 3.6-3.7 (shimmylib.analysis.energy_thesis)."""
+"""The investigation of the printed energies of Figs 3.6-3.7 (shimmylib.thesis.energy)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import shimmylib
-from shimmylib.analysis.energy import shimmy_energy
-from shimmylib.analysis.energy_thesis import (
+from shimmylib.energy import shimmy_energy
+from shimmylib.thesis.energy import (
     PRINTED_FIG_3_6_3_7,
     first_period_energy,
     fit_printed_energies,

@@ -10,12 +10,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from shimmylib.analysis.linear import stability_map  # noqa: E402
+from shimmylib.analysis.linear import eigenvalue_map  # noqa: E402
 from shimmylib.plotting.stability import (  # noqa: E402
     draw_trailing_wheel,
     plot_analytic_lateral_boundaries,
+    plot_eigenvalue_map,
     plot_stability_line,
-    plot_stability_map,
 )
 from shimmylib.plotting.string import plot_string_bode  # noqa: E402
 
@@ -30,11 +30,11 @@ def test_bode(inp):
 
 
 def test_maps_and_sketch():
-    smap = stability_map(
+    smap = eigenvalue_map(
         "straight_tangent", False, ("e", np.linspace(-0.6, 0.6, 30)), ("V", np.linspace(2, 50, 10))
     )
     fig, ax = plt.subplots()
-    plot_stability_map(smap, ax, boundaries={"-t_p": -0.045, "curve": np.zeros(30)})
+    plot_eigenvalue_map(smap, ax, boundaries={"-t_p": -0.045, "curve": np.zeros(30)})
     draw_trailing_wheel(ax=ax)
     plot_analytic_lateral_boundaries(np.linspace(-0.2, 1, 30), np.linspace(-1e4, 8e4, 20), ax=ax)
     fig2, axes = plot_stability_line(np.linspace(-0.9, 0.7, 50))

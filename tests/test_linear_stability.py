@@ -7,10 +7,10 @@ import pytest
 
 from shimmylib.analysis.linear import (
     analytic_boundary_values,
+    eigenvalue_map,
     eigenvalues,
     hurwitz_stable,
     mode_properties,
-    stability_map,
     symbol_values,
     system_matrix,
 )
@@ -97,7 +97,7 @@ def test_stability_map_yaw_only_shimmy_interval():
     divergence below -(t_p + k_psi/C_Fa), at every speed (Fig. 2.10/2.11)."""
     e = np.linspace(-0.6, 0.6, 241)
     V = from_kmh(np.linspace(5, 200, 40))
-    smap = stability_map("straight_tangent", False, ("e", e), ("V", V), k_psi=20e3)
+    smap = eigenvalue_map("straight_tangent", False, ("e", e), ("V", V), k_psi=20e3)
     assert smap.stable.shape == (40, 241)
     v = symbol_values(k_psi=20e3)
     tp, sa, div = float(v["t_p"]), float(v["sigma"] + v["a"]), float(-(v["t_p"] + 20e3 / v["C_Fa"]))

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from shimmylib.analysis.tyre_baseline import belt_frequencies, k_cpsi_from_total
 from shimmylib.models import trailing_wheel, tyre_only
 from shimmylib.symbolic.nonlinear import T_FY, T_MZ, param, symbolic_tyre_only
+from shimmylib.thesis.tyre_baseline import belt_frequencies, k_cpsi_from_total
 
 
 def _s(name):

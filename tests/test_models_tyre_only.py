@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import shimmylib
-from shimmylib.analysis.tyre_baseline import step_response, step_responses, tune_stiffness
 from shimmylib.models import ModelError, tyre_only
+from shimmylib.thesis.tyre_baseline import step_response, step_responses, tune_stiffness
 from shimmylib.tyres.protocol import TyreOnlyModel
 
 TYRES = ("m", "mc", "mct")

@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 
 import shimmylib as sl
-from shimmylib.analysis.energy import shimmy_energy, zero_energy_boundary
-from shimmylib.analysis.energy_periodic import solve_periodic_batch
-from shimmylib.analysis.periodic_radau import (
+from shimmylib.energy import shimmy_energy, zero_energy_boundary
+from shimmylib.models import tyre_only
+from shimmylib.periodic.fourier import solve_periodic_batch
+from shimmylib.periodic.radau import (
     RADAU_A,
     RADAU_B,
     RADAU_C,
@@ -22,7 +23,6 @@ from shimmylib.analysis.periodic_radau import (
     refine_steps,
     solve_periodic_radau,
 )
-from shimmylib.models import tyre_only
 from shimmylib.tyres.linear_tyre_only import string_tyre_only
 
 DEG = np.pi / 180
@@ -76,7 +76,7 @@ def test_saturated_orbit_is_an_orbit_of_a_plain_simulation(mct):
     """
     from scipy.integrate import solve_ivp
 
-    from shimmylib.analysis.energy_periodic import wheel_input
+    from shimmylib.periodic.fourier import wheel_input
 
     om, A, eta, xi = 2 * np.pi * 10.0, 4 * DEG, 0.1, 1.0
     r = solve_periodic_radau(mct, mct.params, om, A, eta, xi, n_steps=128, multipliers=True)

@@ -1,20 +1,20 @@
-"""Shimmy bifurcation studies of chapter 5 on top of :mod:`shimmylib.continuation`.
+"""Shimmy bifurcation studies of a suspension on top of :mod:`shimmylib.continuation`.
 
 The functions here turn the generic continuation solver into the questions
-chapter 5 of the thesis asks of the trailing wheel:
+one asks of a wheel suspension (chapter 5 of the thesis asks them of the
+trailing wheel; its ranges and analytic positions are in
+:mod:`shimmylib.thesis.chapter5`):
 
-* :func:`shimmy_model` builds a model with some parameters changed;
 * :func:`equilibrium_branch` / :func:`hopf_points` follow straight running in
   one parameter and locate its Hopf points and the pitchfork;
-* :func:`pitchfork_trail` and :func:`hopf_trails` are the analytic positions
-  of Sec. 5.1.1 (``e = -(t_p + k_psi/C_Fa)``, ``e = -t_p``, ``e = sigma``);
 * :func:`limit_cycle_branch` continues the periodic orbits born at a Hopf
   point, and :func:`cycle_table` gives their amplitude (deg, or rad/m for turn
   slip) and frequency (Hz);
 * :func:`hopf_curves` continues every Hopf point of a one-parameter sweep in
   two parameters; :func:`stability_grid` is the brute-force check (largest
   real part of the eigenvalues on a grid), used for shading and in the tests;
-* :func:`simulate` and :func:`positive_peaks` give time histories.
+* :func:`positive_peaks` reads the peaks of a time history
+  (:func:`shimmylib.simulate`).
 
 All parameters are SI by their ``data/`` names (``V`` in m/s, ``F_z`` in N,
 ``k_psi`` in N m/rad); conversion to km/h, kN or degrees happens in the
@@ -24,120 +24,27 @@ plotting and in the notebooks only.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy.integrate import solve_ivp
 
 from .. import continuation as cont
-from ..models import TrailingWheel, trailing_wheel
-from ..parameters import load_parameters
-from ..tyres.magic_formula import cornering_stiffness, pneumatic_trail
+from ..models import TrailingWheel
 
 __all__ = [
-    "TimeHistory",
     "cycle_table",
     "equilibrium_branch",
     "hopf_curves",
     "hopf_points",
-    "hopf_trails",
-    "lateral_boundaries",
     "limit_cycle_branch",
-    "pitchfork_trail",
     "positive_peaks",
-    "shimmy_model",
-    "simulate",
     "stability_grid",
 ]
 
-#: default range of the mechanical trail for one-parameter sweeps (m)
-E_RANGE = (-0.9, 0.7)
-
-
-def shimmy_model(
-    tyre: str = "m",
-    lateral: bool = False,
-    params: Mapping[str, float] | None = None,
-    **values: float,
-) -> TrailingWheel:
-    """The trailing wheel of chapter 5 with some parameters changed.
-
-    Parameters
-    ----------
-    tyre : {"m", "mc", "mct"}
-        Tyre model of Table 4.1.
-    lateral : bool
-        Include the lateral flexibility of the hinge (Sec. 5.1.2).
-    params : ParameterSet, optional
-        Base parameters (default :func:`shimmylib.load_parameters`).
-    **values : float
-        Parameters to replace, SI, e.g. ``zeta_s=0.0, F_z=3000.0``.
-
-    Returns
-    -------
-    TrailingWheel
-    """
-    base = load_parameters() if params is None else params
-    if values:
-        base = base.replace(**{k: float(v) for k, v in values.items()})
-    return trailing_wheel(tyre, lateral, base)
-
-
-def pitchfork_trail(model: TrailingWheel) -> float:
-    """Analytic pitchfork position ``e = -(t_p + k_psi / C_Fa)`` (Sec. 5.1.1), in m."""
-    p = model.params
-    P = load_parameters().replace(**{k: v for k, v in p.items()})
-    Fz = p["F_z"]
-    return -(float(pneumatic_trail(Fz, P)) + p["k_psi"] / float(cornering_stiffness(Fz, P)))
-
-
-def hopf_trails(model: TrailingWheel) -> tuple[float, float]:
-    """Analytic Hopf positions ``(-t_p, sigma)`` of the yaw-only model m, zeta_s = 0 (m)."""
-    p = model.params
-    P = load_parameters().replace(**{k: v for k, v in p.items()})
-    return -float(pneumatic_trail(p["F_z"], P)), float(p["sigma_mf"])
-
-
-def lateral_boundaries(model: TrailingWheel, e: np.ndarray) -> dict[str, np.ndarray]:
-    """Analytic boundaries ``P1``, ``P2``, ``L`` (k_psi in N m/rad) of eqs. 2.31-2.32 along ``e``.
-
-    The Hurwitz boundaries of the undamped yaw-and-lateral suspension with the
-    straight tangent tyre (derived in :mod:`shimmylib.symbolic.stability`),
-    evaluated with the linearisation of model m: contact length ``a = 0``,
-    relaxation length ``sigma_mf``, ``C_Fa = K_ya(F_z)`` and ``t_p(F_z)``.
-    """
-    import sympy as sp
-
-    from ..symbolic.stability import analytic_boundaries
-
-    p = model.params
-    P = load_parameters().replace(**{k: v for k, v in p.items()})
-    vals = {
-        "m": p["m_w"] + p["m_s"],
-        "I_z": p["I_wz"] + p["I_sz"],
-        "k_y": p["k_y"],
-        "sigma": p["sigma_mf"],
-        "a": 0.0,
-        "C_Fa": float(cornering_stiffness(p["F_z"], P)),
-        "t_p": float(pneumatic_trail(p["F_z"], P)),
-    }
-    e = np.asarray(e, dtype=float)
-    out = {}
-    for key, expr in analytic_boundaries(True).boundaries.items():
-        if key == "inertia":
-            continue
-        syms = sorted(expr.free_symbols, key=str)
-        fn = sp.lambdify(syms, expr, "numpy")
-        args = [e if str(s_) == "e" else vals[str(s_)] for s_ in syms]
-        out[key] = np.broadcast_to(fn(*args), e.shape).astype(float)
-    return out
-
-
 def equilibrium_branch(
     model: TrailingWheel,
-    name: str = "e",
-    bounds: tuple[float, float] = E_RANGE,
+    name: str,
+    bounds: tuple[float, float],
     **options,
 ) -> cont.Branch:
     """Straight running (x = 0) continued in one parameter, with its BP and H points.
@@ -173,8 +80,8 @@ def equilibrium_branch(
 
 def hopf_points(
     model: TrailingWheel,
-    name: str = "e",
-    bounds: tuple[float, float] = E_RANGE,
+    name: str,
+    bounds: tuple[float, float],
     **options,
 ) -> list[cont.SpecialPoint]:
     """The Hopf points of straight running along one parameter, in order of the parameter."""
@@ -185,8 +92,8 @@ def hopf_points(
 def limit_cycle_branch(
     model: TrailingWheel,
     start: cont.SpecialPoint | tuple[np.ndarray, np.ndarray],
-    name: str = "e",
-    bounds: tuple[float, float] = E_RANGE,
+    name: str,
+    bounds: tuple[float, float],
     *,
     ntst: int = 20,
     ncol: int = 4,
@@ -366,18 +273,6 @@ def _distance(curve: cont.Branch, pt: Mapping[str, float], names, scales) -> flo
     return float(np.sqrt(d.min())) if len(df) else np.inf
 
 
-def _batched_jacobian(model: TrailingWheel, P: np.ndarray) -> np.ndarray | None:
-    """Jacobians at x = 0 for a batch of parameter vectors (n_params, m) -> (n, n, m)."""
-    fn = getattr(model, "_jacs", None)
-    if fn is None:
-        return None
-    try:
-        J = fn(np.zeros((len(model.states), P.shape[1])), P)[0]
-    except Exception:  # the batched path is an optimisation only
-        return None
-    return J if J.shape[-1] == P.shape[1] else None
-
-
 def stability_grid(
     model: TrailingWheel,
     names: tuple[str, str],
@@ -402,16 +297,18 @@ def stability_grid(
     v0 = np.asarray(values[0], dtype=float)
     v1 = np.asarray(values[1], dtype=float)
     G0, G1 = np.meshgrid(v0, v1)
-    names_all = list(model.params)
+    names_all = list(getattr(model, "param_names", model.params))
     Pbase = np.array([model.params[n] for n in names_all])
     P = np.repeat(Pbase[:, None], G0.size, axis=1)
     P[names_all.index(names[0])] = G0.ravel()
     P[names_all.index(names[1])] = G1.ravel()
-    J = _batched_jacobian(model, P)
     out = np.full(G0.size, np.nan)
-    if J is not None:
-        lam = np.linalg.eigvals(np.moveaxis(J, -1, 0))
-        out = lam.real.max(axis=1)
+    if hasattr(model, "admissible"):  # batched over parameter vectors (generated models)
+        ok = model.admissible(P)
+        if ok.any():
+            X = np.repeat(model.equilibrium[:, None], int(ok.sum()), axis=1)
+            lam = np.linalg.eigvals(model.jac_batch(X, P[:, ok]))
+            out[ok] = lam.real.max(axis=1)
     else:
         x0 = model.equilibrium
         for k in range(G0.size):
@@ -421,90 +318,6 @@ def stability_grid(
             except ValueError:
                 pass
     return out.reshape(G0.shape)
-
-
-@dataclass
-class TimeHistory:
-    """A simulated time history: times ``t`` (s), states ``x`` (n, m), names ``states``."""
-
-    t: np.ndarray
-    x: np.ndarray
-    states: list[str]
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.x[self.states.index(name)]
-
-    def period_orbit(self, periods: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """The last ``periods`` periods, between two upward zero crossings of psi.
-
-        Returns ``(t, X)`` with ``X`` of shape (m, n), ready for
-        :func:`limit_cycle_branch`.
-        """
-        psi = self["psi"]
-        up = np.nonzero((psi[:-1] < 0) & (psi[1:] >= 0))[0]
-        if len(up) < periods + 1:
-            raise ValueError("the history holds fewer than two upward zero crossings of psi")
-        i0, i1 = up[-1 - periods], up[-1]
-        return self.t[i0 : i1 + 1] - self.t[i0], self.x[:, i0 : i1 + 1].T
-
-
-def simulate(
-    model: TrailingWheel,
-    psi0_deg: float | Sequence[float],
-    t_end: float,
-    *,
-    n_out: int = 2000,
-    rtol: float = 1e-6,
-    atol: float = 1e-8,
-) -> TimeHistory | list[TimeHistory]:
-    """Free response from an initial yaw angle (all other states zero).
-
-    Radau with the model's exact Jacobian (the contact patch makes the models
-    stiff). Several initial angles are integrated together as one system, with
-    the batched right-hand side and a block-diagonal Jacobian, which costs
-    little more than one run.
-
-    Parameters
-    ----------
-    model : TrailingWheel
-    psi0_deg : float or sequence of float
-        Initial yaw angle(s) in degrees.
-    t_end : float
-        End time (s).
-    n_out : int
-        Output samples per second of simulated time (from the dense output).
-    rtol, atol : float
-        Tolerances of the integrator.
-
-    Returns
-    -------
-    TimeHistory, or a list of them for a sequence of angles.
-    """
-    single = np.ndim(psi0_deg) == 0
-    psi0 = np.atleast_1d(np.asarray(psi0_deg, dtype=float))
-    n, k = len(model.states), psi0.size
-    X0 = np.zeros((n, k))
-    X0[model.states.index("psi")] = np.radians(psi0)
-    p = dict(model.params)
-
-    def rhs(t, y):
-        return model.f_batch(y.reshape(n, k, order="F"), p).ravel(order="F")
-
-    def jac(t, y):
-        J = model.jac_batch(y.reshape(n, k, order="F"), p)
-        out = np.zeros((n * k, n * k))
-        for j in range(k):
-            out[j * n : (j + 1) * n, j * n : (j + 1) * n] = J[j]
-        return out
-
-    sol = solve_ivp(rhs, (0.0, t_end), X0.ravel(order="F"), method="Radau", jac=jac,
-                    rtol=rtol, atol=atol, dense_output=True)  # fmt: skip
-    if sol.status != 0:
-        raise RuntimeError(f"simulation stopped at t = {sol.t[-1]:.6g} s: {sol.message}")
-    t = np.linspace(0.0, t_end, int(n_out * t_end) + 1)
-    Y = sol.sol(t)
-    runs = [TimeHistory(t, Y[j * n : (j + 1) * n], list(model.states)) for j in range(k)]
-    return runs[0] if single else runs
 
 
 def positive_peaks(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

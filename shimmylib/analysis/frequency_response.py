@@ -196,8 +196,8 @@ def response_by_simulation(
     t_fit = (periods_settle + np.arange(n_fit) / samples) * T
     res = simulate(
         tyre,
-        np.zeros(len(tyre.states)),
-        (0.0, t_fit[-1] + T / samples),
+        t_fit[-1] + T / samples,
+        x0=np.zeros(len(tyre.states)),
         params=p,
         u=u,
         t_eval=t_fit,

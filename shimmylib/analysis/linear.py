@@ -29,12 +29,12 @@ from ..symbolic.trailing_wheel import closed_loop, trailing_wheel_equations
 from ..symbolic.tyre import SYMBOLS, TYRE_MODELS
 
 __all__ = [
-    "StabilityMap",
+    "EigenvalueMap",
     "analytic_boundary_values",
     "eigenvalues",
     "hurwitz_stable",
     "mode_properties",
-    "stability_map",
+    "eigenvalue_map",
     "symbol_values",
     "system_matrix",
     "von_schlippe_eigenvalues",
@@ -205,7 +205,7 @@ def mode_properties(lam: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class StabilityMap:
+class EigenvalueMap:
     """Stability of the trailing wheel over a two-parameter grid.
 
     Attributes
@@ -247,14 +247,14 @@ class StabilityMap:
         return float(np.mean(self.stable))
 
 
-def stability_map(
+def eigenvalue_map(
     tyre: str,
     lateral: bool,
     x: tuple[str, npt.ArrayLike],
     y: tuple[str, npt.ArrayLike],
     params: Mapping[str, float] | None = None,
     **fixed: npt.ArrayLike,
-) -> StabilityMap:
+) -> EigenvalueMap:
     """Eigenvalue stability map over a grid of two parameters.
 
     Parameters
@@ -271,7 +271,7 @@ def stability_map(
 
     Returns
     -------
-    StabilityMap
+    EigenvalueMap
     """
     xn, xv = x[0], np.asarray(x[1], dtype=float)
     yn, yv = y[0], np.asarray(y[1], dtype=float)
@@ -285,7 +285,7 @@ def stability_map(
     scale = np.maximum(np.abs(lam).max(axis=-1), 1.0)
     oscill = np.abs(lead.imag) > 1e-9 * scale
     kind = np.where(stable, "stable", np.where(oscill, "oscillatory", "divergent"))
-    return StabilityMap(tyre, lateral, xn, yn, xv, yv, lam, lead.real, stable, kind, freq, zeta)
+    return EigenvalueMap(tyre, lateral, xn, yn, xv, yv, lam, lead.real, stable, kind, freq, zeta)
 
 
 def hurwitz_stable(

@@ -25,9 +25,8 @@ Definitions used on the figures:
   ``suspension lateral`` (y_s), ``belt lateral`` (y_b), ``belt yaw`` (psi_b),
   ``belt camber`` (gamma_b) and ``contact patch`` (y_c, psi_c).
 
-The mass matrix ``M`` at x = 0 is read from the model's generated mass matrix
-(``dyn_val``) because :class:`shimmylib.models.TrailingWheel` does not expose
-it publicly.
+The mass matrix ``M`` at x = 0 is the model's own
+(:meth:`shimmylib.models.TrailingWheel.mass_matrix`).
 """
 
 from __future__ import annotations
@@ -69,11 +68,7 @@ def coordinate_names(states: Sequence[str]) -> list[str]:
 
 def mass_matrix(model, p: Mapping[str, float] | None = None) -> np.ndarray:
     """Mass matrix ``M`` (nq, nq) of a trailing-wheel model at straight running."""
-    P = model._P(p)
-    X = np.zeros(len(model.states))
-    T = model._num.tyre(X, P, grad=False)
-    M, _ = model._mod.dyn_val(np.concatenate([X, T]), P)
-    return np.asarray(M, dtype=float)
+    return model.mass_matrix(None, p)
 
 
 def kinetic_energy_shares(q: np.ndarray, lam: complex, M: np.ndarray) -> np.ndarray:

@@ -69,6 +69,21 @@ class SimulationResult:
             f"({', '.join(self.outputs)})"
         )
 
+    def period_orbit(self, periods: int = 1, state: str = "psi") -> tuple[np.ndarray, np.ndarray]:
+        """The last ``periods`` periods, between two upward zero crossings of ``state``.
+
+        Returns ``(t, X)`` with ``X`` of shape (m, n), ready to start a cycle
+        continuation (:func:`shimmylib.continuation.cycles`).
+        """
+        y = self[state]
+        up = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
+        if len(up) < periods + 1:
+            raise ValueError(
+                f"the history holds fewer than {periods + 1} upward zero crossings of {state}"
+            )
+        i0, i1 = up[-1 - periods], up[-1]
+        return self.t[i0 : i1 + 1] - self.t[i0], self.x[:, i0 : i1 + 1].T
+
     def to_frame(self):
         """A pandas DataFrame indexed by time, states and outputs as columns."""
         import pandas as pd
@@ -95,9 +110,9 @@ def _event(fn: Callable, name: str, terminal: bool, direction: float) -> Callabl
 
 def simulate(
     model,
-    x0,
-    t_span: tuple[float, float],
+    t_end: float | tuple[float, float],
     *,
+    x0,
     params: Mapping[str, float] | None = None,
     u: Callable[[float], np.ndarray] | None = None,
     method: str = "Radau",
@@ -109,24 +124,35 @@ def simulate(
     blowup: float = 1e3,
     dense_output: bool = False,
     check: bool = True,
-) -> SimulationResult:
-    """Integrate a model over ``t_span`` with its exact Jacobian.
+) -> SimulationResult | list[SimulationResult]:
+    """Integrate a model from ``x0`` to ``t_end`` with its exact Jacobian.
+
+    The one time simulation of the package: for a suspension model
+    (:func:`shimmylib.trailing_wheel`, or any object with ``states``,
+    ``params``, ``ivp_functions`` and ``outputs``) and for a tyre-only model
+    driven by a wheel-centre motion ``u(t)``.
 
     Parameters
     ----------
     model : TrailingWheel or TyreOnly
         A :func:`shimmylib.trailing_wheel` system (autonomous) or a
         :func:`shimmylib.tyre_only` tyre, which then needs the input ``u``.
-    x0 : array_like (n,)
-        Initial state.
-    t_span : (t0, t1)
+    t_end : float or (t0, t1)
+        End time (s), starting at 0, or the time span.
+    x0 : array_like (n,) or (n, k), keyword
+        Initial state, by the order of ``model.states``. With ``k`` columns,
+        ``k`` runs of an autonomous model are integrated together as one
+        block-diagonal system (the batched right-hand side), which costs
+        little more than one run; a list of ``k`` results is returned. Events
+        are not available for batches.
     params : mapping, optional
-        Parameters (default: the model's own).
+        Parameters changed from the model's own (``model.params``).
     u : callable, optional
         ``u(t) -> (6,)`` wheel-centre motion for a tyre-only model.
     method : {"Radau", "BDF", "LSODA"} or any solve_ivp method
         Stiff methods get the analytic Jacobian.
     t_eval : array_like, optional
+        Output times; default the solver's steps.
     events : mapping name -> callable or (callable, terminal, direction)
         ``g(t, x)``; zero crossings are reported under their names.
     rtol, atol, max_step : solver tolerances.
@@ -139,13 +165,23 @@ def simulate(
 
     Returns
     -------
-    SimulationResult
+    SimulationResult, or a list of them for a batch of initial states.
     """
+    t_span = (0.0, float(t_end)) if np.ndim(t_end) == 0 else tuple(map(float, t_end))
+    if len(t_span) != 2 or not t_span[1] > t_span[0]:
+        raise ValueError(f"t_end must be a time after the start or a span (t0, t1), not {t_end}")
     x0 = np.asarray(x0, dtype=float)
     states = list(model.states)
+    if x0.ndim == 2 and x0.shape[0] == len(states):
+        if events or u is not None:
+            raise ValueError("a batch of initial states takes no events and no input u")
+        return _simulate_batch(
+            model, x0, t_span, params, method, t_eval, rtol, atol, max_step, blowup, check
+        )
     if x0.shape != (len(states),):
         raise ValueError(
-            f"x0 must have {len(states)} entries ({', '.join(states)}), got {x0.shape}"
+            f"x0 must have {len(states)} entries ({', '.join(states)}) or be a batch "
+            f"({len(states)}, k), got shape {x0.shape}"
         )
     p = dict(model.params) if params is None else dict(model.params, **dict(params))
     tyre_only = hasattr(model, "rhs")
@@ -203,3 +239,51 @@ def simulate(
         completed=completed, t_reached=t_reached, message=message,
         sol=sol.sol if dense_output else None,
     )  # fmt: skip
+
+
+def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_step, blowup,
+                    check) -> list[SimulationResult]:  # fmt: skip
+    """k runs of an autonomous model as one system with a block-diagonal Jacobian."""
+    n, k = X0.shape
+    p = dict(model.params) if params is None else dict(model.params, **dict(params))
+    states = list(model.states)
+
+    def rhs(t, y):
+        return model.f_batch(y.reshape(n, k, order="F"), p).ravel(order="F")
+
+    def jac(t, y):
+        J = model.jac_batch(y.reshape(n, k, order="F"), p)
+        out = np.zeros((n * k, n * k))
+        for j in range(k):
+            out[j * n : (j + 1) * n, j * n : (j + 1) * n] = J[j]
+        return out
+
+    blow = _event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0)
+    kwargs = {"jac": jac} if method in STIFF_METHODS else {}
+    with np.errstate(all="ignore"):
+        sol = solve_ivp(
+            rhs, t_span, X0.ravel(order="F"), method=method, events=[blow], rtol=rtol,
+            atol=atol, max_step=max_step, dense_output=True, **kwargs,
+        )  # fmt: skip
+    t_reached = float(sol.t[-1])
+    finite = bool(np.all(np.isfinite(sol.y)))
+    completed = sol.status == 0 and finite
+    if len(sol.t_events[0]):
+        message = f"a run blew up: a state exceeded {blowup:g} at t = {sol.t_events[0][0]:.6g} s"
+    elif not completed:
+        message = f"the solver failed at t = {t_reached:.6g} s (of {t_span[1]:g} s): {sol.message}"
+    else:
+        message = f"reached t = {t_reached:.6g} s"
+    if check and not completed:
+        raise SimulationError(message)
+    t = np.asarray(t_eval, dtype=float) if t_eval is not None else sol.t
+    t = t[(t >= t_span[0]) & (t <= t_reached)]
+    Y = sol.sol(t)
+    runs = []
+    for j in range(k):
+        x = Y[j * n : (j + 1) * n]
+        runs.append(SimulationResult(
+            t=t, x=x, states=states, outputs=model.outputs(x, p) if t.size else {},
+            completed=completed, t_reached=t_reached, message=message,
+        ))  # fmt: skip
+    return runs

@@ -4,6 +4,12 @@ Equilibria (LP, H, BP), limit cycles by orthogonal collocation with Floquet
 multipliers (LPC, PD, NS), and two-parameter curves of Hopf points, folds and
 folds of cycles (GH, BT, ZH, CP).  Built on numpy and scipy only.
 
+The numerical settings of a run (steps, Newton, detection, collocation mesh) are
+one immutable :class:`ContinuationSettings`; each function takes ``settings=``
+(default: its own entry of ``EQUILIBRIA``, ``CYCLES``, ``CURVES``,
+``CYCLE_FOLD_CURVE``) and any setting as a keyword overriding it.  Every
+:class:`Branch` and :class:`SpecialPoint` carries its ODE as ``system``.
+
 Example
 -------
 >>> import numpy as np
@@ -19,6 +25,11 @@ Example
 >>> lc = cont.cycles(sys, h, "mu", (-0.5, 0.5))
 >>> round(float(lc.points.max_x.iloc[-1] ** 2), 10)  # r^2 = mu at the upper bound
 0.5
+>>> fine = cont.CYCLES.replace(ntst=20, max_points=50)  # same as ntst=20, max_points=50
+>>> len(cont.cycles(sys, h, "mu", (-0.5, 0.5), settings=fine)) <= 50
+True
+>>> h.system is sys
+True
 
 Conventions
 -----------
@@ -35,6 +46,7 @@ from .curves import cycle_fold_curve, fold_curve, hopf_curve
 from .cycles import cycles
 from .equilibria import equilibria
 from .ode import ODE, ContinuationError
+from .settings import CURVES, CYCLE_FOLD_CURVE, CYCLES, EQUILIBRIA, ContinuationSettings
 
 __all__ = [
     "ODE",
@@ -42,6 +54,11 @@ __all__ = [
     "SpecialPoint",
     "KINDS",
     "ContinuationError",
+    "ContinuationSettings",
+    "EQUILIBRIA",
+    "CYCLES",
+    "CURVES",
+    "CYCLE_FOLD_CURVE",
     "equilibria",
     "cycles",
     "hopf_curve",

@@ -17,8 +17,6 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .ode import ContinuationError
-
 __all__ = ["Event", "Options", "Rec", "Problem", "run", "correct", "tangent", "Factor"]
 
 
@@ -35,6 +33,10 @@ class Event:
 
 @dataclass
 class Options:
+    """The engine's working copy of the settings of one run (mutable: a start from a
+    Hopf point sets its own first step).  Built by ``ContinuationSettings.options()``,
+    which documents and validates every field."""
+
     ds: float = 0.01
     ds_min: float = 1e-9
     ds_max: float = 0.1
@@ -46,17 +48,6 @@ class Options:
     grow: float = 1.3
     detect: bool = True
     chord: bool = True
-
-    @classmethod
-    def from_kwargs(cls, defaults: dict[str, Any], kwargs: dict[str, Any]) -> Options:
-        o = cls(**defaults)
-        for k in list(kwargs):
-            if hasattr(o, k):
-                setattr(o, k, kwargs.pop(k))
-        if o.ds <= 0 or o.ds_min <= 0 or o.ds_max < o.ds_min:
-            raise ContinuationError("need 0 < ds_min <= ds_max and ds > 0")
-        o.ds = min(max(o.ds, o.ds_min), o.ds_max)
-        return o
 
 
 @dataclass

@@ -101,11 +101,6 @@ def check_user_points(user_points, names: Sequence[str]) -> dict[str, list[float
     return out
 
 
-def check_options(options: dict) -> None:
-    if options:
-        raise ContinuationError(f"unknown option(s): {', '.join(sorted(options))}")
-
-
 def newton_square(res, jacf, z0: np.ndarray, tol: float = 1e-10, maxit: int = 30):
     """Plain Newton for a square system; None on failure."""
     z = np.array(z0, dtype=float)

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
+
+if TYPE_CHECKING:
+    from .ode import ODE
 
 __all__ = ["Branch", "SpecialPoint", "KINDS"]
 
@@ -42,6 +45,10 @@ class SpecialPoint:
         orbit for cycle points, tangent vectors and residuals.
     index : int
         Row of the point in ``Branch.points``.
+    system : ODE or None
+        The system the point belongs to (the ``sys`` of the function that found
+        it), so that the point alone is enough to continue from it; None for a point
+        made by hand.  Not part of the repr or of comparisons.
     """
 
     kind: str
@@ -49,6 +56,7 @@ class SpecialPoint:
     x: np.ndarray
     data: dict[str, Any] = field(default_factory=dict)
     index: int = -1
+    system: ODE | None = field(default=None, repr=False, compare=False)
 
     def describe(self, names: tuple[str, ...] = ()) -> str:
         """One line: kind, parameter values and the headline data."""
@@ -84,6 +92,11 @@ class Branch:
         The continuation parameter(s).
     eigenvalues : list of ndarray
         Per point: eigenvalues (equilibria, curves) or Floquet multipliers (cycles).
+    states : list of str
+        The state names of the system.
+    system : ODE or None
+        The system the branch was computed for (None for a branch made by hand);
+        each of its special points carries the same ``system``.
     """
 
     def __init__(
@@ -96,6 +109,7 @@ class Branch:
         eigenvalues: list[np.ndarray] | None = None,
         orbits: list[Any] | None = None,
         states: list[str] | None = None,
+        system: ODE | None = None,
     ) -> None:
         self.curve = curve
         self.parameters = tuple(parameters)
@@ -105,6 +119,7 @@ class Branch:
         self.eigenvalues = eigenvalues or []
         self._orbits = orbits or []
         self.states = list(states or [])
+        self.system = system
 
     def __len__(self) -> int:
         return len(self.points)

@@ -5,7 +5,8 @@ J v = 0, with a linear normalisation), with Jacobians from analytic first
 derivatives and central differences of ``jac`` for the second-order blocks.  The
 LPC curve uses a minimally augmented collocation system: the bordered
 derivative [[D, b], [c^T, 0]] of the periodic problem in (U, T) gives a scalar g
-that vanishes at folds, with gradient -w^T (dD) v.
+that vanishes at folds, with gradient -w^T (dD) v (that system,
+:class:`~.cycle_problem.LPCCurveProblem`, lives with the cycle problem it extends).
 """
 
 from __future__ import annotations
@@ -15,8 +16,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from ._engine import Event, Factor, Options, Problem, Rec, _locate, both_ways, correct, tangent
 from ._systems import (
@@ -24,19 +23,17 @@ from ._systems import (
     HopfSystem,
     Params,
     check_bounds,
-    check_options,
     check_user_points,
     first_lyapunov,
     hopf_eigen,
 )
 from .branch import Branch, SpecialPoint
 from .collocation import Orbit
-from .cycles import CycleProblem, split_multipliers
+from .cycle_problem import LPCCurveProblem
 from .ode import ODE, ContinuationError
+from .settings import CURVES, CYCLE_FOLD_CURVE, ContinuationSettings, resolve
 
 __all__ = ["hopf_curve", "fold_curve", "cycle_fold_curve"]
-
-_DEFAULTS = dict(ds=0.01, ds_min=1e-9, ds_max=0.05, max_points=500)
 
 
 def _setup(sys: ODE, start: SpecialPoint, names, bounds, user_points, kind: str):
@@ -211,8 +208,9 @@ def _curve_branch(sys, pm, recs, why, curve, extra_cols) -> Branch:
         if r.kind:
             data = {c: r.data[c] for c in extra_cols}
             data.update(residual=r.data["residual"], eigenvalues=r.data["eig"])
-            special.append(SpecialPoint(r.kind, dict(p), r.y[:n].copy(), data, i))
-    return Branch(curve, tuple(pm.names), pd.DataFrame(rows), special, why, eigs, states=sys.states)
+            special.append(SpecialPoint(r.kind, dict(p), r.y[:n].copy(), data, i, system=sys))
+    df = pd.DataFrame(rows)
+    return Branch(curve, tuple(pm.names), df, special, why, eigs, states=sys.states, system=sys)
 
 
 def _start_both(prob_factory, z0: np.ndarray, opts: Options, direction: str):
@@ -259,7 +257,8 @@ def hopf_curve(
     *,
     direction: str = "both",
     user_points: Mapping[str, Sequence[float]] | None = None,
-    **options: Any,
+    settings: ContinuationSettings | None = None,
+    **overrides: Any,
 ) -> Branch:
     """Continue a Hopf point in two parameters.
 
@@ -272,17 +271,23 @@ def hopf_curve(
         The two free parameters.
     bounds : dict
         ``{name: (lo, hi)}`` for both.
-    direction, user_points, **options
+    direction, user_points
         As for :func:`equilibria`; runs both ways by default.
+    settings : ContinuationSettings, optional
+        Step control, Newton and detection; default
+        :data:`~shimmylib.continuation.CURVES`.
+    **overrides
+        Any setting by name except the mesh ones (``ds_max=0.01, max_points=50, ...``),
+        taking precedence over ``settings``.
 
     Returns
     -------
     Branch
         Columns ``omega`` and ``l1``; special points "GH" (l1 = 0), "ZH" (a real
-        eigenvalue crosses zero) and "BT" (omega -> 0, ends the curve).
+        eigenvalue crosses zero) and "BT" (omega -> 0, ends the curve).  ``system``
+        is ``sys``.
     """
-    opts = Options.from_kwargs(_DEFAULTS, options)
-    check_options(options)
+    opts = resolve(settings, CURVES, overrides).options()
     base, names, bnds, ups = _setup(sys, start, names, bounds, user_points, "H")
     pm = Params(sys, base, names, bnds)
     x = sys.check_state(start.x, "the Hopf point's x")
@@ -320,18 +325,27 @@ def fold_curve(
     *,
     direction: str = "both",
     user_points: Mapping[str, Sequence[float]] | None = None,
-    **options: Any,
+    settings: ContinuationSettings | None = None,
+    **overrides: Any,
 ) -> Branch:
     """Continue a fold (LP) of equilibria in two parameters.
+
+    Parameters
+    ----------
+    sys : ODE
+    start : SpecialPoint
+        A fold ("LP") from :func:`equilibria`.
+    names, bounds, direction, user_points, settings, **overrides
+        As for :func:`hopf_curve` (default settings
+        :data:`~shimmylib.continuation.CURVES`).
 
     Returns
     -------
     Branch
         Column ``a`` (the fold's quadratic normal-form coefficient); special points
-        "CP" (cusp, a = 0), "BT" and "ZH".
+        "CP" (cusp, a = 0), "BT" and "ZH".  ``system`` is ``sys``.
     """
-    opts = Options.from_kwargs(_DEFAULTS, options)
-    check_options(options)
+    opts = resolve(settings, CURVES, overrides).options()
     base, names, bnds, ups = _setup(sys, start, names, bounds, user_points, "LP")
     pm = Params(sys, base, names, bnds)
     x = sys.check_state(start.x, "the fold point's x")
@@ -349,121 +363,6 @@ def fold_curve(
     return _curve_branch(sys, pm, recs, why, "fold curve", ["a"])
 
 
-# ---------------------------------------------------------------------- LPC curves
-class LPCCurveProblem(CycleProblem):
-    """Collocation in (U, T, s1, s2) plus g = 0 from the bordered (U, T) derivative."""
-
-    def __init__(self, sys, pm, ntst, ncol, tau, T0, ups, opts, bc):
-        super().__init__(sys, pm, ntst, ncol, tau, T0, ups, adapt=0)
-        self.events = []
-        self.opts = opts
-        self.b, self.c = bc
-
-    def _bordered(self, rows, cols, vals):
-        """LU of [[D, b], [c^T, 0]] with D the (U, T) block."""
-        nu = self.col.nu
-        r = np.concatenate(rows)
-        cc = np.concatenate(cols)
-        v = np.concatenate(vals)
-        keep = cc <= nu
-        m = nu + 2
-        r2 = np.concatenate([r[keep], np.arange(nu + 1), np.full(nu + 1, nu + 1)])
-        c2 = np.concatenate([cc[keep], np.full(nu + 1, nu + 1), np.arange(nu + 1)])
-        v2 = np.concatenate([v[keep], self.b, self.c])
-        return spla.splu(sp.csc_matrix((v2, (r2, c2)), shape=(m, m)))
-
-    def _g(self, y):
-        rows, cols, vals, blk = self._jac_parts(y)
-        lu = self._bordered(rows, cols, vals)
-        e = np.zeros(self.col.nu + 2)
-        e[-1] = 1.0
-        vg = lu.solve(e)
-        wg = lu.solve(e, trans="T")
-        return rows, cols, vals, vg[:-1], vg[-1], wg[:-1]
-
-    def residual(self, y: np.ndarray) -> np.ndarray:
-        base = super().residual(y)
-        g = self._g(y)[4]
-        return np.append(base, g)
-
-    def _grad_g(self, y, v, w):
-        """-w^T (d/dy D) v, by central differences of jac along coordinate directions."""
-        col, n = self.col, self.n
-        U, T, s = self.unpack(y)
-        p = self.pm.values(s)
-        u, _ = col.at_collocation(U, self.tau)
-        X = u.reshape(-1, n).T
-        vU = v[: col.nu].reshape(col.nnodes, n)
-        vT = v[col.nu]
-        vc = np.einsum("ik,jkn->jin", col.Lc, vU[col.idx]).reshape(-1, n)  # (Nm, n)
-        wc = w[: col.ncoll].reshape(-1, n)  # collocation rows (Nm, n)
-        h = 1e-6 * (1 + np.max(np.abs(X)))
-        Jc = self.sys.jac_batch(X, p)
-        # gradient of sum w^T J(u) v over each u(c): H(u; v)^T w
-        gu = np.empty((X.shape[1], n))
-        for b in range(n):
-            Xp, Xm = X.copy(), X.copy()
-            Xp[b] += h
-            Xm[b] -= h
-            dJ = (self.sys.jac_batch(Xp, p) - self.sys.jac_batch(Xm, p)) / (2 * h)
-            gu[:, b] = np.einsum("ma,mab,mb->m", wc, dJ, vc)
-        Jtw = np.einsum("ma,mab->mb", wc, Jc)
-        G = -T * gu - self.T0 * vT * Jtw  # d/du(c) of w^T (Dv) (collocation rows)
-        G = G.reshape(col.N, col.m, n)
-        gU = np.zeros((col.nnodes, n))
-        np.add.at(gU, col.idx, np.einsum("ik,jin->jkn", col.Lc, G))
-        gT = -self.T0 * np.sum(Jtw * vc)
-        gs = []
-        for k, name in enumerate(self.pm.names):
-            hp = 1e-6 * max(1.0, abs(p[name]))
-            qp, qm = dict(p), dict(p)
-            qp[name] += hp
-            qm[name] -= hp
-            dJ = (self.sys.jac_batch(X, qp) - self.sys.jac_batch(X, qm)) / (2 * hp)
-            Fp = self.sys.jac_p_batch(X, p, name).T
-            val = -T * np.einsum("ma,mab,mb->", wc, dJ, vc) - self.T0 * vT * np.sum(wc * Fp)
-            gs.append(val * self.pm.scale[k])
-        return -np.concatenate([gU.ravel(), [gT], gs])
-
-    def factor(self, y: np.ndarray, row: np.ndarray | None) -> Factor:
-        """The Newton matrix; with ``row`` None (one free parameter) it is square."""
-        rows, cols, vals, v, g, w = self._g(y)
-        grad = self._grad_g(y, v, w)
-        nv = self.nvar
-        rows = rows + [np.full(nv, self.col.nu + 1)]
-        cols = cols + [np.arange(nv)]
-        vals = vals + [grad]
-        if row is not None:
-            rows.append(np.full(nv, self.col.nu + 2))
-            cols.append(np.arange(nv))
-            vals.append(row)
-        A = sp.csc_matrix(
-            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nv, nv)
-        )
-        return Factor(A)
-
-    def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
-        d = super().point_data(y, t, prev)
-        rest, _ = split_multipliers(d["eig"])
-        rest2, _ = split_multipliers(rest)  # the second multiplier 1 of the fold
-        d["stable"] = bool(rest2.size == 0 or np.max(np.abs(rest2)) < 1.0)
-        d["residual"] = float(max(d["residual"], abs(self._g(y)[4])))
-        d["tests"] = {}
-        return d
-
-    def after_accept(self, rec: Rec, count: int) -> Rec:
-        _, _, _, v, _, w = self._g(rec.y)
-        self.b = w / np.linalg.norm(w)
-        self.c = v / np.linalg.norm(v)
-        return rec
-
-    def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
-        return None
-
-    def param_value(self, idx: int, s: float) -> float:
-        return self.pm.value(idx - self.col.nu - 1, s)
-
-
 def cycle_fold_curve(
     sys: ODE,
     start: SpecialPoint,
@@ -472,20 +371,32 @@ def cycle_fold_curve(
     *,
     direction: str = "both",
     user_points: Mapping[str, Sequence[float]] | None = None,
-    **options: Any,
+    settings: ContinuationSettings | None = None,
+    **overrides: Any,
 ) -> Branch:
     """Continue a fold of cycles (LPC) in two parameters.
 
-    The mesh is that of the start orbit (no adaptation along the curve).
+    The mesh is that of the start orbit (no adaptation along the curve), so the
+    mesh settings ``ntst, ncol, adapt`` do not apply.
+
+    Parameters
+    ----------
+    sys : ODE
+    start : SpecialPoint
+        A fold of cycles ("LPC") from :func:`cycles`.
+    names, bounds, direction, user_points, **overrides
+        As for :func:`hopf_curve`.
+    settings : ContinuationSettings, optional
+        Default :data:`~shimmylib.continuation.CYCLE_FOLD_CURVE` (no chord steps:
+        each residual of the LPC system needs an LU of its own).
 
     Returns
     -------
     Branch
-        Cycle columns (``period``, ``max_<s>``, ``min_<s>``) for each LPC point.
+        Cycle columns (``period``, ``max_<s>``, ``min_<s>``) for each LPC point;
+        ``system`` is ``sys``.
     """
-    # Each residual of the LPC system needs an LU of its own: chord steps do not pay.
-    opts = Options.from_kwargs(dict(_DEFAULTS, max_newton=12, chord=False), options)
-    check_options(options)
+    opts = resolve(settings, CYCLE_FOLD_CURVE, overrides).options()
     base, names, bnds, ups = _setup(sys, start, names, bounds, user_points, "LPC")
     pm = Params(sys, base, names, bnds)
     orb = start.data.get("orbit")
@@ -547,6 +458,8 @@ def _lpc_branch(sys, pm, recs, why) -> Branch:
         orbits.append(orb)
         if r.kind:
             data = dict(period=d["period"], multipliers=d["eig"], orbit=orb)
-            special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i))
+            special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i, system=sys))
     df = pd.DataFrame(rows)
-    return Branch("LPC curve", tuple(pm.names), df, special, why, eigs, orbits, sys.states)
+    return Branch(
+        "LPC curve", tuple(pm.names), df, special, why, eigs, orbits, sys.states, system=sys
+    )

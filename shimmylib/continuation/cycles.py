@@ -1,11 +1,8 @@
 """Branches of periodic orbits by orthogonal collocation, with Floquet multipliers.
 
-Unknowns y = [U (nodal values), T / T0, s]; equations: collocation
-u' = T f(u, p) at the Gauss points, periodicity u(0) = u(1), and the integral
-phase condition int (u - u_ref) . u_ref' dtau = 0 against the predicted orbit.
-The Jacobian is assembled as one sparse matrix from vectorised blocks and
-factorised by SuperLU; the Floquet multipliers come from condensing the same
-blocks interval by interval into the monodromy matrix.
+This module starts a branch (from a Hopf point, a point of a cycle branch or a
+sampled orbit) and assembles the result; the collocation problem itself, with its
+Floquet multipliers, is :class:`~.cycle_problem.CycleProblem`.
 """
 
 from __future__ import annotations
@@ -15,429 +12,17 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import scipy.sparse as sp
 
-from ._engine import Event, Factor, Options, Problem, Rec, both_ways, correct, tangent
-from ._systems import Params, check_bounds, check_options, check_user_points
+from ._engine import Options, Rec, both_ways, correct, tangent
+from ._systems import Params, check_bounds, check_user_points
 from .branch import Branch, SpecialPoint
-from .collocation import Collocation, Orbit
+from .collocation import Orbit
+from .cycle_problem import CycleProblem
 from .ode import ODE, ContinuationError
+from .settings import CYCLES, ContinuationSettings, resolve
 
+# CycleProblem moved to .cycle_problem; it is still importable from here.
 __all__ = ["cycles", "CycleProblem"]
-
-_DEFAULTS = dict(ds=0.01, ds_min=1e-9, ds_max=0.2, max_points=300, max_newton=10)
-
-
-def transfer_matrices(col: Collocation, blk: np.ndarray) -> np.ndarray:
-    """Per-interval maps u_j(0) -> u_j(1) of the linearised collocation, (N, n, n)."""
-    N, m, n = col.N, col.m, col.n
-    B = blk.reshape(N, m * n, (m + 1) * n)
-    # Solve each square block for the other nodes given the left end.
-    return -np.linalg.solve(B[:, :, n:], B[:, :, :n])[:, -n:, :]
-
-
-def _ordered_product(P: np.ndarray) -> np.ndarray:
-    """P[-1] @ ... @ P[0], by pairwise (vectorised) multiplication."""
-    n = P.shape[-1]
-    while P.shape[0] > 1:
-        if P.shape[0] % 2:
-            P = np.concatenate([P, np.eye(n)[None]], axis=0)
-        P = P[1::2] @ P[0::2]
-    return P[0]
-
-
-def monodromy(col: Collocation, blk: np.ndarray) -> np.ndarray:
-    """Monodromy matrix from the collocation blocks (N, m, n, m+1, n)."""
-    return _ordered_product(transfer_matrices(col, blk))
-
-
-def floquet_multipliers(col: Collocation, blk: np.ndarray, growth: float = 3.0) -> np.ndarray:
-    """Floquet multipliers, accurate over a wide dynamic range.
-
-    Eigenvalues of the monodromy matrix carry absolute errors of about eps |M|: fine
-    while |M| is moderate (the usual case, taken directly).  For strongly unstable
-    or nearly homoclinic orbits the small multipliers, the trivial one included,
-    would drown; then consecutive intervals are grouped into K products P_k that
-    each grow by at most about 10**growth, and the cyclic block matrix with the P_k
-    below its diagonal is solved instead.  Its eigenvalues are the K-th roots of the
-    multipliers, all of moderate size.
-    """
-    Phi = transfer_matrices(col, blk)
-    N, n = Phi.shape[0], Phi.shape[1]
-    M = _ordered_product(Phi)
-    if not np.all(np.isfinite(M)) or np.linalg.norm(M, 2) <= 1e6:
-        return np.linalg.eigvals(M)
-    # Growth of the running product decides the groups.
-    run = np.eye(n)
-    level = np.empty(N)
-    for j in range(N):
-        run = Phi[j] @ run
-        nr = np.linalg.norm(run, 2)
-        level[j] = np.log10(max(nr, 1e-300))
-        run /= nr
-        if j:
-            level[j] += level[j - 1]
-    edges = np.flatnonzero(np.diff(np.floor(level / growth)) > 0) + 1
-    edges = np.concatenate([[0], edges, [N]])
-    K = edges.size - 1
-    if K == 1:
-        return np.linalg.eigvals(M)
-    C = np.zeros((K * n, K * n))
-    for k in range(K):
-        r = ((k + 1) % K) * n
-        C[r : r + n, k * n : (k + 1) * n] = _ordered_product(Phi[edges[k] : edges[k + 1]])
-    C[np.abs(C) < 1e-200 * np.max(np.abs(C))] = 0.0  # no subnormal arithmetic
-    cand = np.linalg.eigvals(C) ** K
-    # Each multiplier appears K times, once per K-th root: group by relative
-    # distance, largest first, and average each group.
-    out = []
-    left = np.arange(cand.size)
-    for _ in range(n):
-        c0 = cand[left[np.argmax(np.abs(cand[left]))]]
-        d = np.abs(cand[left] - c0) / max(abs(c0), 1e-300)
-        pick = left[np.argsort(d)[:K]]
-        out.append(np.mean(cand[pick]))
-        left = np.setdiff1d(left, pick)
-    mu = np.array(out)
-    return np.where(np.abs(mu.imag) <= 1e-12 * np.abs(mu), mu.real, mu)
-
-
-def _n_above_one(mult: np.ndarray) -> int:
-    """Nontrivial real multipliers greater than 1."""
-    rest, _ = split_multipliers(mult)
-    real = np.abs(rest.imag) <= 1e-8 * np.abs(rest)
-    return int(np.sum(real & (rest.real > 1.0)))
-
-
-def split_multipliers(mu: np.ndarray) -> tuple[np.ndarray, float]:
-    """Remove the trivial multiplier (nearest 1); return the rest and its distance to 1."""
-    k = int(np.argmin(np.abs(mu - 1.0)))
-    return np.delete(mu, k), float(abs(mu[k] - 1.0))
-
-
-class CycleProblem(Problem):
-    """Collocation problem with ``len(pm.names)`` free parameters (1 for a branch)."""
-
-    def __init__(
-        self,
-        sys: ODE,
-        pm: Params,
-        ntst: int,
-        ncol: int,
-        tau: np.ndarray,
-        T0: float,
-        user_points: dict[str, list[float]],
-        adapt: int = 3,
-        hopf_start: bool = False,
-    ) -> None:
-        self.sys, self.pm = sys, pm
-        self.n = n = sys.n
-        self.col = Collocation(n, ntst, ncol)
-        self.tau = np.array(tau, dtype=float)
-        self.T0 = float(T0)
-        self.npar = len(pm.names)
-        self.nvar = self.col.nu + 1 + self.npar
-        self.adapt = adapt
-        self.hopf_start = hopf_start
-        self._set_weights()
-        self.bounds = [
-            (self.col.nu + 1 + k, pm.scaled(k, pm.lo[k]), pm.scaled(k, pm.hi[k]), name)
-            for k, name in enumerate(pm.names)
-        ]
-        self.user_points = [
-            (self.col.nu + 1 + k, pm.scaled(k, v), name)
-            for k, name in enumerate(pm.names)
-            for v in user_points.get(name, [])
-        ]
-        self.events = [
-            Event("BP", "bp_sign", "bp_sign"),
-            Event("LPC", "lpc", "lpc"),
-            Event("PD", "pd", "pd"),
-            Event("NS", "ns_count", "ns", mode="count"),
-        ]
-        self.ref_u = None
-        self.ref_du = None
-        self._jcache = None
-        self.max_period = np.inf
-
-    # ------------------------------------------------------------ layout
-    def _set_weights(self) -> None:
-        wn = self.col.node_weights(self.tau)
-        self.weights = np.concatenate([np.repeat(wn, self.n), np.ones(1 + self.npar)])
-
-    def unpack(self, y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
-        nu = self.col.nu
-        return y[:nu].reshape(self.col.nnodes, self.n), self.T0 * y[nu], y[nu + 1 :]
-
-    def pack(self, U: np.ndarray, T: float, s: np.ndarray) -> np.ndarray:
-        return np.concatenate([U.ravel(), [T / self.T0], np.atleast_1d(s)])
-
-    def param_value(self, idx: int, s: float) -> float:
-        return self.pm.value(idx - self.col.nu - 1, s)
-
-    def describe(self, y: np.ndarray) -> str:
-        _, T, s = self.unpack(y)
-        ps = ", ".join(f"{k} = {self.pm.value(i, s[i]):.10g}" for i, k in enumerate(self.pm.names))
-        return f"{ps}, period {T:.6g}"
-
-    def set_reference(self, y: np.ndarray) -> None:
-        U, _, _ = self.unpack(y)
-        self.ref_u, self.ref_du = self.col.at_collocation(U, self.tau)
-
-    # ------------------------------------------------------------ equations
-    def _eval(self, y: np.ndarray, jac: bool):
-        col, n = self.col, self.n
-        U, T, s = self.unpack(y)
-        p = self.pm.values(s)
-        u, du = col.at_collocation(U, self.tau)
-        X = u.reshape(-1, n).T
-        F = self.sys.f_batch(X, p).T.reshape(col.N, col.m, n)
-        if not jac:
-            return U, T, s, p, u, du, F, None, X
-        Jc = self._jac_batch(X, p, s).reshape(col.N, col.m, n, 1, n)
-        h = np.diff(self.tau)
-        eye = np.eye(n)[None, None, :, None, :]
-        D = col.Dc[None, :, None, :, None] / h[:, None, None, None, None]
-        blk = D * eye - T * col.Lc[None, :, None, :, None] * Jc
-        return U, T, s, p, u, du, F, blk, X
-
-    def _jac_batch(self, X: np.ndarray, p: dict, s: np.ndarray) -> np.ndarray:
-        """jac_batch, remembering the last call (the tangent factor and the Floquet
-        multipliers of a point need the same Jacobians)."""
-        key = (X.tobytes(), np.asarray(s).tobytes())
-        if self._jcache is not None and self._jcache[0] == key:
-            return self._jcache[1]
-        J = self.sys.jac_batch(X, p)
-        self._jcache = (key, J)
-        return J
-
-    def residual(self, y: np.ndarray) -> np.ndarray:
-        U, T, s, p, u, du, F, _, _ = self._eval(y, False)
-        h = np.diff(self.tau)
-        rc = (du - T * F).ravel()
-        rp = U[0] - U[-1]
-        ph = np.sum(h[:, None] * self.col.w[None, :] * np.sum((u - self.ref_u) * self.ref_du, -1))
-        return np.concatenate([rc, rp, [ph]])
-
-    def _jac_parts(self, y: np.ndarray):
-        """COO parts of the Jacobian of [collocation; periodicity; phase]."""
-        col, n = self.col, self.n
-        U, T, s, p, u, du, F, blk, X = self._eval(y, True)
-        h = np.diff(self.tau)
-        nc, nu = col.ncoll, col.nu
-        rows = [col.blk_rows]
-        cols = [col.blk_cols]
-        vals = [blk.ravel()]
-        ar = np.arange(nc)
-        rows.append(ar)
-        cols.append(np.full(nc, nu))
-        vals.append(-self.T0 * F.ravel())
-        for k, name in enumerate(self.pm.names):
-            Fp = self.sys.jac_p_batch(X, p, name).T.ravel()
-            rows.append(ar)
-            cols.append(np.full(nc, nu + 1 + k))
-            vals.append(-T * self.pm.scale[k] * Fp)
-        ia = np.arange(n)
-        rows += [nc + ia, nc + ia]
-        cols += [ia, (col.nnodes - 1) * n + ia]
-        vals += [np.ones(n), -np.ones(n)]
-        phi = np.einsum("j,i,ik,jin->jkn", h, col.w, col.Lc, self.ref_du).ravel()
-        rows.append(np.full(phi.size, nc + n))
-        cols.append(col.node_cols)
-        vals.append(phi)
-        return rows, cols, vals, blk
-
-    def factor(self, y: np.ndarray, row: np.ndarray) -> Factor:
-        rows, cols, vals, _ = self._jac_parts(y)
-        r = self.nvar - 1
-        rows.append(np.full(self.nvar, r))
-        cols.append(np.arange(self.nvar))
-        vals.append(row)
-        A = sp.csc_matrix(
-            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-            shape=(self.nvar, self.nvar),
-        )
-        fac = Factor(A)
-        self._last_factor = (y.tobytes(), fac)
-        return fac
-
-    def _bp_sign(self, y: np.ndarray, t: np.ndarray) -> float:
-        """Sign of det [[G_y], [w t]]: flips at branch points of cycles.
-
-        The factor just used for the tangent at y has the previous tangent as its
-        border; det is linear in the border row and vanishes for rows orthogonal to
-        t, so its sign agrees as long as the two tangents point the same way.
-        """
-        last = getattr(self, "_last_factor", None)
-        if last is not None and last[0] == y.tobytes():
-            return last[1].det_sign()
-        if self.ref_du is None:
-            self.set_reference(y)
-        return self.factor(y, self.weights * t).det_sign()
-
-    # ------------------------------------------------------------ data per point
-    def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
-        U, T, s, p, u, du, F, blk, X = self._eval(y, True)
-        mult = floquet_multipliers(self.col, blk)
-        rest, triv = split_multipliers(mult)
-        amax, amin = self.col.extrema(U, self.tau)
-        res = float(max(np.max(np.abs(du - T * F)), np.max(np.abs(U[0] - U[-1]))))
-        upper = rest[rest.imag > 1e-8 * (1 + np.abs(rest))]
-        tests = {
-            "lpc": float(t[self.col.nu + 1]),
-            "pd": float(np.prod(1.0 + mult).real),
-            "ns_count": int(np.sum(np.abs(upper) > 1.0)),
-            "ns": float(np.prod(np.abs(upper) - 1.0)) if upper.size else np.nan,
-        }
-        if any(ev.kind == "BP" for ev in self.events):
-            # Undefined on the zero-amplitude orbit at a Hopf point (no phase condition).
-            zero = np.max(amax - amin) <= 1e-12 * (1 + np.max(np.abs(amax)))
-            tests["bp_sign"] = np.nan if zero else self._bp_sign(y, t)
-        stable = bool(rest.size == 0 or np.max(np.abs(rest)) < 1.0)
-        return {
-            "tests": tests,
-            "eig": mult,
-            "stable": stable,
-            "residual": res,
-            "period": T,
-            "max": amax,
-            "min": amin,
-            "trivial": triv,
-            "orbit": Orbit(self.col, self.tau, U, T),
-            "amp": float(np.max(amax - amin) / 2.0),
-        }
-
-    def skip_event(self, kind: str, a: Rec, b: Rec) -> bool:
-        # A fold needs the parameter to turn; on a branch that is vertical to
-        # rounding (a homoclinic approach, an undamped family) the sign is noise.
-        if kind == "LPC":
-            return max(abs(a.data["tests"]["lpc"]), abs(b.data["tests"]["lpc"])) < 1e-7
-        if kind == "BP":
-            # A branch point of cycles moves one real multiplier through +1; without
-            # that, a flip of the determinant's sign is rounding (large multipliers).
-            return _n_above_one(a.data["eig"]) == _n_above_one(b.data["eig"])
-        return False
-
-    def refine_lpc(self, rec: Rec, tol: float = 1e-10) -> Rec:
-        """Newton on the minimally augmented LPC system (collocation + g = 0)."""
-        from .curves import LPCCurveProblem  # the LPC system lives with the LPC curves
-
-        nu = self.col.nu
-        v = rec.t[: nu + 1] / np.linalg.norm(rec.t[: nu + 1])
-        lp = LPCCurveProblem(
-            self.sys, self.pm, self.col.N, self.col.m, self.tau, self.T0, {}, None, (v, v)
-        )
-        lp.set_reference(rec.y)
-        y = rec.y.copy()
-        for _ in range(15):
-            with np.errstate(all="ignore"):
-                dy = lp.factor(y, None).solve(-lp.residual(y))
-            if not np.all(np.isfinite(dy)):
-                return rec
-            y = y + dy
-            if np.max(np.abs(dy)) <= tol * (1 + np.max(np.abs(y))):
-                break
-        else:
-            return rec
-        if abs(y[-1] - rec.y[-1]) > 1e-3 or np.max(np.abs(y - rec.y)) > 1e-2 * (
-            1 + np.max(np.abs(rec.y))
-        ):
-            return rec  # Newton went elsewhere: keep the located point
-        self.set_reference(y)
-        fac = self.factor(y, self.weights * rec.t)
-        t = tangent(fac, self.weights, self.nvar)
-        out = Rec(y, t, self.point_data(y, t, rec.data), nit=rec.nit, extra=dict(rec.extra))
-        out.extra["refined"] = True
-        out.extra["residual_defining"] = float(np.max(np.abs(lp.residual(y))))
-        return out
-
-    def refine(self, kind: str, rec: Rec) -> Rec | None:
-        if kind == "LPC" and self.npar == 1:
-            return self.refine_lpc(rec)
-        mult = rec.data["eig"]
-        rest, _ = split_multipliers(mult)
-        if kind == "PD":
-            k = int(np.argmin(np.abs(rest + 1.0)))
-            if abs(rest[k] + 1.0) > 1e-4:
-                return None
-            rec.extra["multiplier"] = float(rest[k].real)
-        elif kind == "BP":
-            k = int(np.argmin(np.abs(rest - 1.0)))
-            if abs(rest[k] - 1.0) > 1e-4:
-                return None  # no second multiplier at +1: not a branch point of cycles
-            rec.extra["multiplier"] = float(rest[k].real)
-        elif kind == "NS":
-            up = rest[rest.imag > 1e-6]
-            if not up.size:
-                return None
-            k = int(np.argmin(np.abs(np.abs(up) - 1.0)))
-            if abs(abs(up[k]) - 1.0) > 1e-4:
-                return None
-            rec.extra["multiplier"] = complex(up[k])
-            rec.extra["theta"] = float(np.angle(up[k]))
-        return rec
-
-    def after_accept(self, rec: Rec, count: int) -> Rec:
-        if not self.adapt or count % self.adapt:
-            return rec
-        U, T, s = self.unpack(rec.y)
-        new_tau = self.col.adapt_mesh(U, self.tau)
-        if np.max(np.abs(new_tau - self.tau)) < 1e-3 / self.col.N:
-            return rec
-        pts = self.col.nodes_tau(new_tau)
-        Un = self.col.evaluate(U, self.tau, pts)
-        Un[-1] = Un[0]
-        tU, _, _ = self.unpack(rec.t)
-        tn = self.col.evaluate(tU, self.tau, pts)
-        tn[-1] = tn[0]
-        self.tau = new_tau
-        self._set_weights()
-        y = self.pack(Un, T, s)
-        t = np.concatenate([tn.ravel(), rec.t[self.col.nu :]])
-        t /= np.sqrt(t @ (self.weights * t))
-        return Rec(y, t, rec.data, rec.kind, rec.nit, rec.extra)
-
-    def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
-        """Stop at zero amplitude (a Hopf point) or where the period grows without
-        bound at a fixed parameter (a homoclinic orbit)."""
-        Ua, _, sa = self.unpack(prev.y)
-        Ub, Tb, sb = self.unpack(new.y)
-        if Tb > self.max_period:
-            return f"the period exceeds max_period = {self.max_period:g} at {self.describe(new.y)}"
-        k = 25
-        if len(recs) > k:
-            last = recs[-k:]
-            spread = np.ptp([r.y[self.col.nu + 1 :] for r in last] + [sb], axis=0)
-            periods = np.array([r.data["period"] for r in last] + [Tb])
-            if (
-                np.max(spread) < 1e-7
-                and np.all(np.diff(periods) > 0)
-                and (periods[-1] > 1.05 * periods[0])
-            ):
-                return (
-                    f"the period grows without bound at {self.describe(new.y)}: "
-                    "the branch approaches a homoclinic orbit"
-                )
-        if prev.data["amp"] == 0.0 or len(recs) < 2:
-            return None
-        w = self.weights[: self.col.nu].reshape(-1, self.n)
-        ca, cb = Ua - np.sum(w * Ua, 0), Ub - np.sum(w * Ub, 0)
-        corr = np.sum(w * ca * cb)
-        if corr < 0:
-            # Parameters are even in the signed amplitude near a Hopf point: fit
-            # p(A) through the last three points and evaluate at A = 0.
-            amps = [prev.data["amp"], -new.data["amp"]]
-            ss = [sa, sb]
-            if len(recs) >= 2 and recs[-2].data.get("amp", 0) > 0:
-                amps.insert(0, recs[-2].data["amp"])
-                ss.insert(0, self.unpack(recs[-2].y)[2])
-            vals = []
-            for i in range(self.npar):
-                coef = np.polyfit(amps, [z[i] for z in ss], len(amps) - 1)
-                vals.append(self.pm.value(i, np.polyval(coef, 0.0)))
-            ps = ", ".join(f"{k} = {v:.8g}" for k, v in zip(self.pm.names, vals, strict=True))
-            return f"reached zero amplitude: the branch ends at a Hopf point near {ps}"
-        return None
 
 
 def _limit(prob: CycleProblem, max_period: float | None) -> CycleProblem:
@@ -473,14 +58,12 @@ def cycles(
     name: str,
     bounds: tuple[float, float],
     *,
-    ntst: int = 40,
-    ncol: int = 4,
-    adapt: int = 3,
     amplitude: float | None = None,
     max_period: float | None = None,
     direction: str | None = None,
     user_points: Mapping[str, Sequence[float]] | None = None,
-    **options: Any,
+    settings: ContinuationSettings | None = None,
+    **overrides: Any,
 ) -> Branch:
     """Continue a branch of periodic orbits in one parameter.
 
@@ -495,10 +78,6 @@ def cycles(
         The continuation parameter.
     bounds : (lo, hi)
         Inclusive parameter bounds.
-    ntst, ncol : int
-        Mesh intervals and collocation points per interval.
-    adapt : int
-        Re-distribute the mesh every ``adapt`` points (0: fixed mesh).
     amplitude : float, optional
         Initial step from a Hopf point (default ``ds``), in state units.
     max_period : float, optional
@@ -508,17 +87,24 @@ def cycles(
         From a Hopf point the branch runs away from it; otherwise both ways.
     user_points : dict, optional
         ``{name: [v, ...]}`` parameter values to land on (kind "UZ").
-    **options
-        ``ds, ds_min, ds_max, max_points, max_newton, xtol, detect``.
+    settings : ContinuationSettings, optional
+        Step control, Newton, detection and the collocation mesh (``ntst``
+        intervals of ``ncol`` collocation points, re-distributed every ``adapt``
+        points).  Default :data:`~shimmylib.continuation.CYCLES`.
+    **overrides
+        Any setting by name (``ntst=80, max_points=50, ds_max=0.5, ...``), taking
+        precedence over ``settings``.
 
     Returns
     -------
     Branch
         ``points`` has ``period`` and ``max_<s>``/``min_<s>`` for each state;
-        ``eigenvalues`` holds the Floquet multipliers; ``orbit(i)`` samples a cycle.
+        ``eigenvalues`` holds the Floquet multipliers; ``orbit(i)`` samples a cycle;
+        ``system`` is ``sys``.
     """
-    opts = Options.from_kwargs(_DEFAULTS, options)
-    check_options(options)
+    cfg = resolve(settings, CYCLES, overrides, mesh=True)
+    opts = cfg.options()
+    ntst, ncol, adapt = cfg.ntst, cfg.ncol, cfg.adapt
     sys.check_param(name)
     if isinstance(start, SpecialPoint):
         base = dict(start.params)
@@ -665,6 +251,6 @@ def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str) -> Branch:
                 residual=d["residual"],
                 tangent=r.t.copy(),
             )
-            special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i))
+            special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i, system=sys))
     df = pd.DataFrame(rows)
-    return Branch("cycles", tuple(pm.names), df, special, why, eigs, orbits, sys.states)
+    return Branch("cycles", tuple(pm.names), df, special, why, eigs, orbits, sys.states, system=sys)

@@ -8,13 +8,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ._engine import Event, Factor, Options, Problem, Rec, both_ways, correct, tangent
+from ._engine import Event, Factor, Problem, Rec, both_ways, correct, tangent
 from ._systems import (
     FoldSystem,
     HopfSystem,
     Params,
     check_bounds,
-    check_options,
     check_user_points,
     first_lyapunov,
     hopf_eigen,
@@ -22,10 +21,9 @@ from ._systems import (
 )
 from .branch import Branch, SpecialPoint
 from .ode import ODE, ContinuationError
+from .settings import EQUILIBRIA, ContinuationSettings, resolve
 
 __all__ = ["equilibria"]
-
-_DEFAULTS = dict(ds=0.01, ds_min=1e-9, ds_max=0.05, max_points=1000)
 
 
 def _imag_tol(lam: np.ndarray) -> np.ndarray:
@@ -194,7 +192,8 @@ def equilibria(
     direction: str | None = None,
     user_points: Mapping[str, Sequence[float]] | None = None,
     tol: float = 1e-10,
-    **options: Any,
+    settings: ContinuationSettings | None = None,
+    **overrides: Any,
 ) -> Branch:
     """Continue a branch of equilibria in one parameter.
 
@@ -216,16 +215,20 @@ def equilibria(
         ``{name: [v1, ...]}``: land on these values and report them as "UZ".
     tol : float
         Tolerance for refining special points on their defining systems.
-    **options
-        ``ds`` (initial step, in units of the bounds width), ``ds_min``, ``ds_max``,
-        ``max_points``, ``max_newton``, ``xtol``, ``detect`` (False: no special points).
+    settings : ContinuationSettings, optional
+        Step control (``ds`` is a fraction of the bounds' width), Newton, detection
+        (``detect=False``: no special points).  Default
+        :data:`~shimmylib.continuation.EQUILIBRIA`.
+    **overrides
+        Any setting by name except the mesh ones (``ds=0.001, max_points=50, ...``),
+        taking precedence over ``settings``.
 
     Returns
     -------
     Branch
+        Its ``system`` and that of its special points is ``sys``.
     """
-    opts = Options.from_kwargs(_DEFAULTS, options)
-    check_options(options)
+    opts = resolve(settings, EQUILIBRIA, overrides).options()
     start_kind = ""
     if isinstance(x0, SpecialPoint):
         base = dict(x0.params)
@@ -319,6 +322,6 @@ def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str, curve: str) -> Bran
             data["residual"] = r.data["residual"]
             data["eigenvalues"] = r.data["eig"]
             data.setdefault("tangent", r.t.copy())
-            special.append(SpecialPoint(r.kind, dict(p), r.y[:n].copy(), data, i))
+            special.append(SpecialPoint(r.kind, dict(p), r.y[:n].copy(), data, i, system=sys))
     df = pd.DataFrame(rows)
-    return Branch(curve, tuple(pm.names), df, special, why, eigs, states=sys.states)
+    return Branch(curve, tuple(pm.names), df, special, why, eigs, states=sys.states, system=sys)

@@ -1,6 +1,6 @@
 """Plots of chapter 3: shimmy energy, zero-energy polar plots, motion and power.
 
-Thin matplotlib helpers; all numbers come from :mod:`shimmylib.analysis.energy`.
+Thin matplotlib helpers; all numbers come from :mod:`shimmylib.energy`.
 Colours follow the thesis: red where energy flows from the forward motion into
 the lateral/yaw motion (positive power), green where it flows back.
 """

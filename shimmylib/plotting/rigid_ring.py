@@ -173,7 +173,7 @@ def plot_energy_polar_set(
     Parameters
     ----------
     ax : matplotlib polar Axes
-    cases : sequence of :class:`~shimmylib.analysis.ch6_energy.EnergyPolarCase`
+    cases : sequence of :class:`~shimmylib.thesis.ch6_energy.EnergyPolarCase`
     rmax : float
         Radial limit (m/rad).
     rticks : sequence of float, optional

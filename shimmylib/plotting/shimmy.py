@@ -146,7 +146,7 @@ def shade_unstable(
     yscale: float = 1.0,
     color: str = "0.8",
 ) -> None:
-    """Grey where ``max_real > 0`` on a grid of :func:`..analysis.bifurcation.stability_grid`."""
+    """Grey where ``max_real > 0`` on a grid of ``stability_grid`` (analysis.bifurcation)."""
     X, Y = np.meshgrid(xscale * np.asarray(values[0]), yscale * np.asarray(values[1]))
     Z = np.where(np.isfinite(max_real), max_real, -1.0)
     ax.contourf(X, Y, Z, levels=[0.0, np.inf], colors=[color], zorder=0)

@@ -9,14 +9,14 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Circle, FancyArrowPatch, Rectangle
 
-from ..analysis.linear import StabilityMap, analytic_boundary_values, eigenvalues
+from ..analysis.linear import EigenvalueMap, analytic_boundary_values, eigenvalues
 from ..units import to_kN
 
 __all__ = [
     "draw_trailing_wheel",
     "plot_analytic_lateral_boundaries",
     "plot_stability_line",
-    "plot_stability_map",
+    "plot_eigenvalue_map",
 ]
 
 _GREY = ListedColormap(["white", "0.72"])
@@ -32,18 +32,18 @@ def _axis(name: str) -> tuple[str, float]:
     return _AXIS.get(name, (name, 1.0))
 
 
-def plot_stability_map(
-    smap: StabilityMap,
+def plot_eigenvalue_map(
+    smap: EigenvalueMap,
     ax: plt.Axes | None = None,
     boundaries: Mapping[str, np.ndarray | float] | None = None,
     title: str | None = None,
 ) -> plt.Axes:
-    """Shade the unstable part of a :class:`~shimmylib.analysis.linear.StabilityMap` grey.
+    """Shade the unstable part of a :class:`~shimmylib.analysis.linear.EigenvalueMap` grey.
 
     Parameters
     ----------
-    smap : StabilityMap
-        Result of :func:`shimmylib.analysis.linear.stability_map`.
+    smap : EigenvalueMap
+        Result of :func:`shimmylib.analysis.linear.eigenvalue_map`.
     ax : Axes, optional
     boundaries : mapping, optional
         Analytic boundaries drawn as dashed lines: a scalar is a vertical

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from ..tyres.registry import ODE_MODELS, STRING_MODELS
+
 __all__ = ["SYMBOLS", "SymbolicTyre", "symbolic_tyre"]
 
 #: the symbols of the tyre and suspension parameters, shared by the symbolic layer
@@ -24,7 +26,9 @@ SYMBOLS: dict[str, sp.Symbol] = {
 }
 SYMBOLS["e"] = sp.Symbol("e", real=True)
 
+#: the string tyres without delay (from :mod:`shimmylib.tyres.registry`)
 TYRE_MODELS = ("straight_tangent", "kluiters")
+assert set(TYRE_MODELS) == {n for n in ODE_MODELS if n in STRING_MODELS}
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ the nonlinear models of chapter 4:
   need that delayed state, it implements the *delayed-output* extension of the
   protocol (``delay(p)`` and ``forces_delayed(x, x_delayed, u, p)``). On a
   periodic orbit the delay is a plain time shift of the periodic solution,
-  which the periodic solver of :mod:`shimmylib.analysis.energy_periodic`
+  which the periodic solver of :mod:`shimmylib.periodic.fourier`
   applies exactly in Fourier space.
 
 Both also give the position of the contact line (``contact_line``), which the

@@ -48,6 +48,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .registry import STRING_MODELS
+
 __all__ = [
     "INPUTS",
     "MODELS",
@@ -63,8 +65,8 @@ __all__ = [
     "tyre_state_space",
 ]
 
-#: valid tyre model names
-MODELS: tuple[str, ...] = ("segel", "von_schlippe", "kluiters", "straight_tangent")
+#: valid tyre model names (from the one registry, :mod:`shimmylib.tyres.registry`)
+MODELS: tuple[str, ...] = STRING_MODELS
 #: valid outputs
 OUTPUTS: tuple[str, ...] = ("Fy", "Mz")
 #: valid inputs: side slip (rad), turn slip (rad/m), lateral position (m), yaw angle (rad)

@@ -21,7 +21,7 @@ Two independent routes:
   eq. 3.10, which in the Cartesian form of the polar plane is a circle;
 * **periodic** (any tyre-only model, :mod:`shimmylib.tyres.protocol`): the
   forced periodic response is solved for directly by Fourier collocation
-  (:mod:`shimmylib.analysis.energy_periodic`), and the power is integrated
+  (:mod:`shimmylib.periodic.fourier`), and the power is integrated
   over one period. :func:`energy_by_simulation` is the plain check: simulate
   from rest until the response repeats itself.
 
@@ -40,12 +40,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..periodic.fourier import PeriodicBatch, fourier_interpolate, solve_periodic_batch
+from ..periodic.radau import eta_tangent, refine_steps, solve_periodic_radau
 from ..tyres.linear_tyre_only import string_tyre_only
-from ..tyres.string import MODELS as STRING_MODELS
+from ..tyres.registry import MF_MODELS, STRING_MODELS
 from ..tyres.string import StringTyre, string_transfer
-from .energy_periodic import PeriodicBatch, fourier_interpolate, solve_periodic_batch
-from .energy_rays import ray_roots
-from .periodic_radau import eta_tangent, refine_steps, solve_periodic_radau
+from .rays import ray_roots
 
 __all__ = [
     "NONLINEAR_MODELS",
@@ -67,7 +67,7 @@ __all__ = [
 ]
 
 #: nonlinear tyre models of Table 4.1, resolved through ``shimmylib.models.tyre_only``
-NONLINEAR_MODELS: tuple[str, ...] = ("m", "mc", "mct", "mctr")
+NONLINEAR_MODELS: tuple[str, ...] = MF_MODELS
 
 
 class NoPeriodicResponseError(RuntimeError):
@@ -513,7 +513,7 @@ def periodic_response(
     """Steady periodic response of a tyre to the wheel motion of eq. 3.6.
 
     Solved directly by Fourier collocation over one period (no transient is
-    simulated); see :mod:`shimmylib.analysis.energy_periodic`.
+    simulated); see :mod:`shimmylib.periodic.fourier`.
 
     Parameters
     ----------
@@ -529,7 +529,7 @@ def periodic_response(
         refined until the response is resolved. Ask for many (e.g. 201) to
         get smooth curves for plotting.
     **solver
-        Passed to :func:`~shimmylib.analysis.energy_periodic.solve_periodic_batch`.
+        Passed to :func:`~shimmylib.periodic.fourier.solve_periodic_batch`.
 
     Returns
     -------
@@ -628,7 +628,7 @@ def shimmy_energy(
     on_failure : {"raise", "nan"}, keyword-only
         What to do where no periodic response is found.
     **solver
-        Options of :func:`~shimmylib.analysis.energy_periodic.solve_periodic_batch`
+        Options of :func:`~shimmylib.periodic.fourier.solve_periodic_batch`
         (``n_points``, ``tol``, ...).
 
     Returns
@@ -1042,13 +1042,13 @@ def zero_energy_boundary(
     Linear string models use eq. 3.10 (``method="analytic"``, exact, the
     boundary does not depend on ``A``). Any other model (or
     ``method="rays"``) is searched along rays ``xi = const``
-    (:func:`shimmylib.analysis.energy_rays.ray_roots`): ``W`` is sampled on
+    (:func:`shimmylib.energy.rays.ray_roots`): ``W`` is sampled on
     ``n_eta`` points ``0 < eta <= eta_max`` for all rays at once, each solve
     warm-started from its neighbour on the ray, and every sign change is
     refined by regula falsi (Illinois), again for all brackets at once.
 
     The periodic responses come from Radau IIA collocation
-    (:func:`~shimmylib.analysis.periodic_radau.solve_periodic_radau`, exact
+    (:func:`~shimmylib.periodic.radau.solve_periodic_radau`, exact
     Jacobians, cost linear in the steps per period) or, for models with a
     delayed output, from Fourier collocation. With Radau the step count is
     doubled from ``n_steps`` until ``W`` changes by less than ``w_rtol`` of

@@ -23,7 +23,7 @@ is exact to rounding; for a nonlinear tyre the error falls exponentially with
 ``N``. The trapezoidal rule on the periodic grid integrates the power exactly
 for the same trigonometric polynomials.
 
-This module is the engine behind :func:`shimmylib.analysis.energy.periodic_response`;
+This module is the engine behind :func:`shimmylib.energy.periodic_response`;
 it knows the tyre-only protocol (:mod:`shimmylib.tyres.protocol`) and the
 delayed-output extension (``delay(p)``, ``forces_delayed(x, x_delayed, u, p)``)
 and nothing about particular tyres.

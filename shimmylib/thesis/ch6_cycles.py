@@ -18,7 +18,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .. import continuation as cont
-from .bifurcation import shimmy_model, simulate
+from .chapter5 import free_response, shimmy_model
 
 __all__ = ["CycleCheck", "confirm_by_simulation", "cycle_from_simulation"]
 
@@ -61,7 +61,7 @@ def cycle_from_simulation(
         Row 0 of the branch is the corrected cycle at the given parameters.
     """
     model = shimmy_model(tyre, True, **values)
-    hist = simulate(model, psi0_deg, t_end, n_out=4000, rtol=rtol, atol=1e-2 * rtol)
+    hist = free_response(model, psi0_deg, t_end, n_out=4000, rtol=rtol, atol=1e-2 * rtol)
     t, X = hist.period_orbit(1)
     e = model.params["e"]
     br = cont.cycles(model, (t, X), "e", (e - 1e-4, e + 1e-4), ntst=ntst, ncol=ncol,

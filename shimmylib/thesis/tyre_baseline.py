@@ -137,7 +137,7 @@ def step_responses(
     scalars = {k: float(v) for k, v in changes.items() if np.ndim(v) == 0}
     arrays = {k: np.asarray(v, float) for k, v in changes.items() if np.ndim(v) > 0}
     p.update(scalars)
-    model._num.pvec(p)  # validate the scalar parameters
+    model.param_vector(p)  # validate the scalar parameters
     bc = np.broadcast_arrays(
         np.atleast_1d(np.asarray(alpha_deg, float)),
         np.atleast_1d(np.asarray(p["F_z"] if F_z is None else F_z, float)),
@@ -147,7 +147,7 @@ def step_responses(
     varied = {k: v.ravel().copy() for k, v in zip(arrays, bc[2:], strict=True)}
     for k, v in varied.items():
         for vi in np.unique(v):
-            model._num.pvec(dict(p, **{k: vi}))
+            model.param_vector(dict(p, **{k: vi}))
     if np.any(Fz <= 0):
         raise ValueError("F_z must be positive")
     m = a.size
@@ -155,7 +155,7 @@ def step_responses(
     V = p["V"]
     if "V" in varied:
         raise ValueError("the speed cannot vary within one batch")
-    names = model._num.param_names
+    names = model.param_names
     P = [p[k] for k in names]
     P[names.index("F_z")] = Fz
     for k, v in varied.items():
@@ -170,7 +170,7 @@ def step_responses(
     cols = np.tile(np.arange(ns), ns)[:, None] * m + np.arange(m)[None, :]
 
     def fun(t, y):
-        return model._eval(unpack(y), U, None, P, load=False)[0].ravel()
+        return model.evaluate(unpack(y), U, P, load=False)[0].ravel()
 
     def jac(t, y):
         J = model.jacobians(unpack(y), U, None, P)[0]  # (ns, ns, m)
@@ -178,7 +178,7 @@ def step_responses(
                               shape=(ns * m, ns * m))  # fmt: skip
 
     if atol is None:
-        nq = model._num.nq
+        nq = len(model.coordinates)
         scale = np.full(ns, 1e-7)
         scale[nq : 2 * nq] = 1e-4
         atol = np.repeat(scale, m)
@@ -193,7 +193,7 @@ def step_responses(
     X = sol.y.reshape(ns, m, -1)
     Pe = [v[:, None] if isinstance(v, np.ndarray) else v for v in P]
     Ue = np.broadcast_to(U[:, :, None], (6, m, X.shape[2]))
-    _, load, Tc = model._eval(X, Ue, None, Pe)
+    _, load, Tc = model.evaluate(X, Ue, Pe)
     Fy_ss, _ = magic_formula(a, Fz, 0.0, p)
     return [
         StepResponse(
@@ -354,15 +354,11 @@ def belt_frequencies(params: Mapping[str, float] | None = None) -> dict[str, flo
     model = _model("mctr")
     p = dict(model.params if params is None else {k: params[k] for k in model.params})
     p.update(m_c=0.0, I_cz=0.0, k_cy=0.0, k_cpsi=0.0, d_cy=0.0, d_cpsi=0.0, V=1e-9)
-    names = model._num.param_names
-    P = np.array([p[k] for k in names])
-    nq = model._num.nq
-    X = np.zeros(len(model.states) + 6 + 2)
-    with np.errstate(all="ignore"):
-        M, _F, _MX, _MP, F_XT, _FP = model._mod.dyn_jac(X, P)
+    # the free belt: contact patch removed, so not a valid full model
+    M, K = model.coordinate_matrices(p, validate=False)
     belt = [model.states.index(n) for n in ("y_b", "psi_b", "gamma_b")]
     Mb = M[np.ix_(belt, belt)]
-    Kb = -F_XT[:nq][np.ix_(belt, belt)]
+    Kb = K[np.ix_(belt, belt)]
     w2, vec = scipy.linalg.eigh(Kb, Mb)
     labels = ["lateral", "yaw", "camber"]
     weight = np.abs(vec) * np.sqrt(np.diag(Mb))[:, None]  # (coordinate, mode)

@@ -1,6 +1,6 @@
 """Forced periodic response of a stiff tyre-only model by Radau IIA collocation.
 
-The Fourier collocation of :mod:`shimmylib.analysis.energy_periodic` is
+The Fourier collocation of :mod:`shimmylib.periodic.fourier` is
 spectrally accurate for smooth, mildly nonlinear responses, but its Newton
 matrix is dense in time. The chapter 4 tyres are stiff (the contact patch of
 ``mct`` vibrates near 1.7 kHz against a 5 Hz input) and, at 8 deg yaw
@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from .energy_periodic import _Evaluator, wheel_input
+from .fourier import _Evaluator, wheel_input
 
 __all__ = [
     "RadauPeriodic",

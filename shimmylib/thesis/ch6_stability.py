@@ -1,6 +1,6 @@
 """Stability maps of chapter 6 (Figs 6.12-6.14): Hopf curves, grids and analytic boundaries.
 
-Thin helpers over :mod:`shimmylib.analysis.bifurcation` (chapter 5): the
+Thin helpers over :mod:`shimmylib.thesis.chapter5`: the
 trailing wheel with lateral flexibility is built for mct or mctr with some
 parameters changed, every Hopf curve met in a parameter window is continued
 in two parameters, and the largest real part of the eigenvalues on a grid
@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import continuation as cont
-from .bifurcation import hopf_curves, shimmy_model, stability_grid
+from .chapter5 import hopf_curves, shimmy_model, stability_grid
 
 __all__ = ["crossings", "hopf_map"]
 

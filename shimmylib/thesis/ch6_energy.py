@@ -3,7 +3,7 @@
 Zero-energy boundaries ``W(eta, xi) = 0`` (eqs 3.5-3.6 and 6.3) of the
 tyre-only models mct and mctr at one excitation frequency, for the speeds and
 yaw amplitudes of the thesis. Every boundary is one call of
-:func:`shimmylib.analysis.energy.zero_energy_boundary` (Radau collocation of
+:func:`shimmylib.energy.zero_energy_boundary` (Radau collocation of
 the forced periodic response, root finding along rays); this module only
 sets up the grid of cases, times them and reports progress.
 """
@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..energy import ZeroEnergyBoundary, zero_energy_boundary
 from ..parameters import load_parameters
 from ..units import from_deg, from_kmh
-from .energy import ZeroEnergyBoundary, zero_energy_boundary
 
 __all__ = ["EnergyPolarCase", "RADIAL_LIMIT", "RayEnergy", "energy_polar_cases", "ray_energy"]
 
@@ -109,7 +109,7 @@ def energy_polar_cases(
     progress : callable, optional
         Called with one line of text after every boundary (e.g. ``print``).
     **options
-        Passed to :func:`~shimmylib.analysis.energy.zero_energy_boundary`
+        Passed to :func:`~shimmylib.energy.zero_energy_boundary`
         (``n_eta``, ``w_rtol``, ...).
 
     Returns
@@ -219,8 +219,8 @@ def ray_energy(
     RayEnergy
     """
     from ..models import tyre_only
-    from .energy_periodic import wheel_input
-    from .periodic_radau import solve_periodic_radau
+    from ..periodic.fourier import wheel_input
+    from ..periodic.radau import solve_periodic_radau
 
     eta = np.asarray(eta, dtype=float)
     if eta.ndim != 1 or np.any(np.diff(eta) <= 0) or eta[0] < 0:

@@ -24,7 +24,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..tyres.string import StringTyre
+from .string import StringTyre
 
 __all__ = ["SaturatingStraightTangent"]
 
