@@ -1,4 +1,4 @@
-"""Entry points of the nonlinear models of chapter 4: the trailing wheel and the tyre alone.
+"""The suspension models and the tyre alone: the model interface and its two implementations.
 
 :func:`trailing_wheel` couples a tyre model of Table 4.1 (``"m"``, ``"mc"``,
 ``"mct"``, ``"mctr"``) to the trailing wheel suspension (Figs. 2.9 and 4.7)
@@ -16,7 +16,8 @@ through both.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from .tyres.protocol import INPUT_NAMES
 __all__ = [
     "TYRE_MODELS",
     "ModelError",
+    "SuspensionModel",
     "TrailingWheel",
     "TyreOnly",
     "trailing_wheel",
@@ -41,6 +43,78 @@ ZETA7_FORMS = ("atan", "acos")
 
 class ModelError(ValueError):
     """Bad model name or option."""
+
+
+@runtime_checkable
+class SuspensionModel(Protocol):
+    """The model interface: what every suspension model provides, and all analysis code uses.
+
+    Written down here once (as scipy's ``OdeSolver`` lists what a solver
+    provides); :class:`TrailingWheel` implements it, and so does any
+    :class:`shimmylib.continuation.ODE` for the members marked *optional*.
+    The analysis functions (:func:`shimmylib.modes`,
+    :func:`shimmylib.stability_map`, :func:`shimmylib.limit_cycles`,
+    :func:`shimmylib.simulate`, the continuation) use nothing else.
+
+    Attributes
+    ----------
+    states : list of str
+        State names, ``x = [q, dq/dt, z]``: generalised coordinates ``q``,
+        their velocities (``d`` + name) and first-order (tyre) states ``z``.
+    params : dict
+        Parameter values by data/ name (SI): the defaults of every ``p=None``.
+    param_names : list of str
+        The parameters in the order of a parameter vector (optional).
+    coordinates : list of str
+        The generalised coordinates ``q`` (optional; for mode names).
+    equilibrium : ndarray (n,)
+        The equilibrium studied (straight running: ``x = 0``).
+    output_names : list of str
+        Names of :meth:`outputs` (optional).
+
+    Methods
+    -------
+    f(x, p=None) -> (n,)
+        Right-hand side ``dx/dt``.
+    f_batch(X, p=None) -> (n, m)
+        At many states; ``p`` a mapping or parameter vectors ``(n_params, m)``.
+    jac(x, p=None) -> (n, n)
+        Exact state Jacobian.
+    jac_batch(X, p=None) -> (m, n, n)
+        At many states (and parameter vectors).
+    jac_p(x, p, name) -> (n,)
+        Derivative of ``f`` in one parameter; ``jac_params(x, p=None)``
+        gives all, ``(n, n_params)`` (optional).
+    mass_matrix(x=None, p=None) -> (nq, nq)
+        Of the second-order equations ``M(q) q'' = F`` (optional).
+    param_vector(p=None) -> (n_params,)
+        Validated parameter vector (optional); ``admissible(P)`` the mask of
+        admissible columns of a batch.
+    outputs(x, p=None) -> dict
+        Named outputs (forces, slips; angles in deg, lengths in mm).
+    ivp_functions(p=None, u=None) -> (fun(t, x), jac(t, x))
+        For :func:`scipy.integrate.solve_ivp`.
+
+    Every ``p`` defaults to ``model.params``; a parameter set with a name the
+    model does not read is accepted (the model takes what it needs), one that
+    lacks a name it reads is an error.
+    """
+
+    states: Sequence[str]
+    params: Mapping[str, float]
+
+    @property
+    def equilibrium(self) -> np.ndarray: ...
+
+    def f(self, x, p=None) -> np.ndarray: ...
+
+    def jac(self, x, p=None) -> np.ndarray: ...
+
+    def jac_p(self, x, p, name: str) -> np.ndarray: ...
+
+    def outputs(self, x, p=None) -> dict[str, np.ndarray]: ...
+
+    def ivp_functions(self, p=None, u=None): ...
 
 
 def _check_tyre(tyre: str) -> str:

@@ -71,7 +71,9 @@ class UnknownParameterError(KeyError):
 
 
 @dataclass(frozen=True)
-class _Entry:
+class ParameterEntry:
+    """One stored parameter: SI value and unit, kind, description, source, as tabulated."""
+
     value: float  # SI
     unit: str  # SI unit
     kind: str
@@ -110,8 +112,8 @@ def _check_value(name: str, value: float, kind: str, description: str, source: s
         raise ParameterError(f"{name} = {value:g}: {why} {where}")
 
 
-def _read_table(path: Path) -> dict[str, _Entry]:
-    entries: dict[str, _Entry] = {}
+def _read_table(path: Path) -> dict[str, ParameterEntry]:
+    entries: dict[str, ParameterEntry] = {}
     with path.open(newline="", encoding="utf-8") as fh:
         lines = [(i, ln) for i, ln in enumerate(fh, start=1) if ln.strip() and ln[0] != "#"]
     if not lines:
@@ -153,7 +155,7 @@ def _read_table(path: Path) -> dict[str, _Entry]:
                 f"{UNITS[unit][2]} (expected a {' or '.join(dims)})"
             )
         _check_value(name, value, kind, description, source)
-        entries[name] = _Entry(value, si_unit, kind, description, source, table_value, unit)
+        entries[name] = ParameterEntry(value, si_unit, kind, description, source, table_value, unit)
     return entries
 
 
@@ -167,7 +169,7 @@ class ParameterSet(Mapping[str, float]):
 
     __slots__ = ("_entries", "_values")
 
-    def __init__(self, entries: Mapping[str, _Entry]):
+    def __init__(self, entries: Mapping[str, ParameterEntry]):
         self._entries = MappingProxyType(dict(entries))
         self._values = MappingProxyType({k: float(e.value) for k, e in self._entries.items()})
         self._check_consistency()
@@ -234,18 +236,19 @@ class ParameterSet(Mapping[str, float]):
 
     def unit(self, name: str) -> str:
         """SI unit of parameter ``name``."""
-        return self._entry(name).unit
+        return self.entry(name).unit
 
     def description(self, name: str) -> str:
         """Description of parameter ``name`` and the table it comes from."""
-        e = self._entry(name)
+        e = self.entry(name)
         return f"{e.description} ({e.source})"
 
     def source(self, name: str) -> str:
         """The thesis table the parameter comes from."""
-        return self._entry(name).source
+        return self.entry(name).source
 
-    def _entry(self, name: str) -> _Entry:
+    def entry(self, name: str) -> ParameterEntry:
+        """The stored entry of ``name``: SI value and unit, kind, description, source."""
         try:
             return self._entries[name]
         except KeyError:
@@ -268,7 +271,7 @@ class ParameterSet(Mapping[str, float]):
         """
         new = dict(self._entries)
         for name, value in changes.items():
-            e = self._entry(name)
+            e = self.entry(name)
             try:
                 value = float(value)
             except (TypeError, ValueError):
@@ -397,7 +400,7 @@ def load_parameters(folder: str | Path | None = None) -> ParameterSet:
         Immutable mapping from ASCII thesis symbol to float in SI units.
     """
     folder = Path(folder) if folder is not None else data_dir() / "parameters"
-    entries: dict[str, _Entry] = {}
+    entries: dict[str, ParameterEntry] = {}
     files = sorted(p for p in folder.glob("table_*.csv") if p.name != "table_4_1.csv")
     if not files:
         raise FileNotFoundError(f"no parameter tables (table_*.csv) in {folder}")

@@ -146,9 +146,7 @@ def test_pure_yaw_feeds_energy_above_critical_wavelength():
     below = a * np.geomspace(3.0, lam0 / a * 0.999, 200)
     assert np.all(shimmy_energy("von_schlippe", above, 1.0 * DEG, 0.0, 0.0)["W"] > 0)
     assert np.all(shimmy_energy("von_schlippe", below, 1.0 * DEG, 0.0, 0.0)["W"] < 0)
-    assert shimmylib.energy.critical_wavelength("von_schlippe") == pytest.approx(
-        lam0, rel=1e-10
-    )
+    assert shimmylib.energy.critical_wavelength("von_schlippe") == pytest.approx(lam0, rel=1e-10)
 
 
 def test_zero_energy_circle_passes_through_origin_at_critical_wavelength():

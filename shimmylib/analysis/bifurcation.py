@@ -41,6 +41,7 @@ __all__ = [
     "stability_grid",
 ]
 
+
 def equilibrium_branch(
     model: TrailingWheel,
     name: str,

@@ -37,17 +37,18 @@ class Options:
     Hopf point sets its own first step).  Built by ``ContinuationSettings.options()``,
     which documents and validates every field."""
 
-    ds: float = 0.01
-    ds_min: float = 1e-9
-    ds_max: float = 0.1
-    max_points: int = 500
-    max_newton: int = 10
-    xtol: float = 1e-10
-    loc_tol: float = 1e-13
-    cos_min: float = 0.9
-    grow: float = 1.3
-    detect: bool = True
-    chord: bool = True
+    # no defaults here: they live once, in ContinuationSettings
+    ds: float
+    ds_min: float
+    ds_max: float
+    max_points: int
+    max_newton: int
+    xtol: float
+    loc_tol: float
+    cos_min: float
+    grow: float
+    detect: bool
+    chord: bool
 
 
 @dataclass

@@ -8,4 +8,11 @@ tyre-only model, :mod:`shimmylib.tyres.protocol`):
   models);
 * :mod:`~shimmylib.periodic.radau`: Radau IIA collocation in time with exact
   Jacobians, for stiff and strongly saturating tyres.
+
+Both sit behind one front, :func:`solve_periodic` on a :class:`PeriodicProblem`,
+returning one :class:`PeriodicSolution`.
 """
+
+from .solve import METHODS, PeriodicProblem, PeriodicSolution, solve_periodic
+
+__all__ = ["METHODS", "PeriodicProblem", "PeriodicSolution", "solve_periodic"]

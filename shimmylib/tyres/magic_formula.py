@@ -359,16 +359,25 @@ def mf_expressions(
     zeta7: str = "atan",
     trail_cos_alpha: bool = False,
     trail_force: str = "Fy0",
+    literal_zero_turn_slip: bool = False,
 ) -> dict:
     """The Magic Formula as sympy expressions (for symbolic models).
 
     Arguments are sympy expressions or symbols; ``params`` maps each name of
     :data:`MF_PARAMETER_NAMES` to a number or symbol. Returns the same dict of
     intermediates as the numeric evaluation (keys ``"Fy"``, ``"Mz"``, ...).
+    With ``literal_zero_turn_slip`` the zero turn slip branch is taken where a
+    turn slip is the literal 0, as the numeric evaluation does (for models
+    without turn slip, whose generated code then needs no turn slip terms).
     """
+    import sympy as sp
+
     _check_options(zeta7, trail_force)
+    lib = _sympy_backend()
+    if literal_zero_turn_slip:
+        lib.where_zero = lambda x, at_zero, other: at_zero if sp.sympify(x) == 0 else other
     return _core(
-        _sympy_backend(),
+        lib,
         alpha_F,
         phi_F,
         alpha_t,

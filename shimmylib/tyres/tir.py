@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..parameters import ParameterError, ParameterSet, _Entry, load_parameters
+from ..parameters import ParameterEntry, ParameterError, ParameterSet, load_parameters
 from .magic_formula import MF_PARAMETER_NAMES
 
 __all__ = ["TIR_KEYS", "TirError", "read_tir", "write_tir"]
@@ -144,8 +144,8 @@ def read_tir(path: str | Path) -> ParameterSet:
             raise TirError(
                 f"{path}, line {lineno}: value of {key} is not a number: {text!r}"
             ) from None
-        ref = reference._entry(name)
-        entries[name] = _Entry(
+        ref = reference.entry(name)
+        entries[name] = ParameterEntry(
             value,
             ref.unit,
             ref.kind,
