@@ -135,8 +135,9 @@ def turning_point(
     extremal where ``dg/db = 0``). The pair ``(g, dg/da)`` is solved by
     Newton's method; ``dg/da`` is the eigenvalue derivative
     ``Re(w^T J_a v / w^T v)`` (``w^T J = lambda w^T``) with ``J_a`` by
-    central differences of the exact Jacobian, so the point is located to the accuracy of that derivative
-    (about 1e-9 relative), not to the spacing of the curve's stored points.
+    central differences of the exact Jacobian, so the point is located to
+    the accuracy of that derivative (about 1e-9 relative), not to the
+    spacing of the curve's stored points.
 
     Parameters
     ----------
