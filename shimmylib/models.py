@@ -120,7 +120,8 @@ class SuspensionModel(Protocol):
 def _check_tyre(tyre: str) -> str:
     if tyre not in TYRE_MODELS:
         raise ModelError(
-            f"unknown tyre model {tyre!r}; valid models (Table 4.1): {', '.join(TYRE_MODELS)}"
+            f"unknown tyre model {tyre!r}; the tyre models that are ODEs (Tables 2.1, 4.1): "
+            f"{', '.join(TYRE_MODELS)}"
         )
     return tyre
 
@@ -145,6 +146,10 @@ _POSITIVE = {
     "R_e": "the effective rolling radius must be positive",
     "k_bpsi": "the belt yaw stiffness must be positive (static correction, eq. 4.10)",
     "k_cpsi": "the contact patch yaw stiffness must be positive (eq. 4.10)",
+    # string tyres (eqs. 2.15, 2.22, 2.24): as shimmylib.analysis.linear.symbol_values
+    "a": "the half contact length must be positive (Kluiters divides by a^2)",
+    "sigma_string": "the relaxation length of the string must be positive",
+    "c_c": "the lateral stiffness of the string must be positive",
 }
 
 
@@ -463,7 +468,8 @@ def _named_outputs(mod, X, P, states) -> dict[str, np.ndarray]:
     S = mod.slips_val(X, P)[0]
     T = mod.mf_val(S, P)[0]
     out = {"Fy": T[0], "Mz": T[1]}
-    if mod.MF_VARIANT == "side":
+    if mod.MF_VARIANT in ("side", "linear"):
+        # linear (string tyres): S = (alpha_F, alpha_M), Fy = C_Fa alpha_F, Mz = C_Ma alpha_M
         out["alpha"] = np.degrees(S[0])
         out["alpha_t"] = np.degrees(S[1])
     else:
@@ -487,12 +493,19 @@ def trailing_wheel(
     tyre: str, lateral: bool = False, params: Mapping[str, float] | None = None, *,
     zeta7: str = "atan",
 ) -> TrailingWheel:  # fmt: skip
-    """The trailing wheel suspension with a nonlinear tyre model (chapter 4).
+    """The trailing wheel suspension with any tyre model that is an ODE (chapters 2 and 4).
+
+    Every tyre goes on the same suspension, derived by the same Lagrange
+    routine (:mod:`shimmylib.symbolic.nonlinear`), so chapter 2's linear
+    trailing wheel and chapter 4's nonlinear one are the same kind of object.
+    The string tyres with a pure delay (Segel, Von Schlippe) are not ODEs and
+    keep their own stability functions (:mod:`shimmylib.analysis.linear`).
 
     Parameters
     ----------
-    tyre : {"m", "mc", "mct", "mctr"}
-        Tyre model of Table 4.1.
+    tyre : {"straight_tangent", "kluiters", "m", "mc", "mct", "mctr"}
+        A string tyre of Table 2.1 without delay (eqs. 2.24, 2.22) or a Magic
+        Formula tyre of Table 4.1.
     lateral : bool, optional
         Include the lateral flexibility of the hinge (Fig. 4.7); default yaw only.
     params : mapping, optional
@@ -685,7 +698,7 @@ def tyre_only(
 
     Parameters
     ----------
-    tyre : {"m", "mc", "mct", "mctr"}
+    tyre : {"straight_tangent", "kluiters", "m", "mc", "mct", "mctr"}
     params : mapping, optional
         SI parameters by data/ name; default :func:`load_parameters`.
     zeta7 : {"atan", "acos"}, keyword-only

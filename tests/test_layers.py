@@ -180,3 +180,17 @@ def test_notebooks_import_public_modules_and_names_only(path):
             if not node.attr.startswith("__"):
                 bad.append(ast.unparse(node))
     assert not bad, bad
+
+
+def test_one_registry_of_tyre_names():
+    from shimmylib.energy import NONLINEAR_MODELS, STRING_MODELS
+    from shimmylib.models import TYRE_MODELS
+    from shimmylib.symbolic.tyre import TYRE_MODELS as LINEAR
+    from shimmylib.tyres import registry
+    from shimmylib.tyres.string import MODELS
+
+    assert set(TYRE_MODELS) == set(registry.ODE_MODELS)
+    assert set(LINEAR) == set(registry.ODE_MODELS) & set(registry.STRING_MODELS)
+    assert MODELS == STRING_MODELS == registry.STRING_MODELS
+    assert NONLINEAR_MODELS == registry.MF_MODELS
+    assert set(registry.DELAYED_MODELS) == {"segel", "von_schlippe"}

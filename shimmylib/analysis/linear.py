@@ -255,7 +255,12 @@ def eigenvalue_map(
     params: Mapping[str, float] | None = None,
     **fixed: npt.ArrayLike,
 ) -> EigenvalueMap:
-    """Eigenvalue stability map over a grid of two parameters.
+    """Eigenvalue stability map of chapter 2's linear trailing wheel over a grid.
+
+    The grid route of the symbolic linear model (Figs. 2.11-2.13). The same
+    tyres on the same suspension are :func:`shimmylib.trailing_wheel` models
+    too, and :func:`shimmylib.stability_map` continues their Hopf curves
+    exactly; a test checks that both routes agree.
 
     Parameters
     ----------
@@ -265,7 +270,8 @@ def eigenvalue_map(
         Parameters along the horizontal and vertical axis, e.g.
         ``("e", np.linspace(-0.6, 0.6, 301))``, ``("V", from_kmh(...))``.
     params : mapping, optional
-        Base parameters.
+        Base parameters (SI); default the thesis baseline
+        (:func:`shimmylib.load_parameters`).
     **fixed
         Further scalar parameter changes, e.g. ``k_psi=20e3``.
 

@@ -305,7 +305,8 @@ def zero_energy_eta(
     wavelength, xi : array_like
         Path wavelength (m) and phase lead (rad); broadcast together.
     params : mapping, optional
-        String parameters.
+        String parameters; default the thesis string tyre
+        (:func:`shimmylib.load_parameters`).
 
     Returns
     -------
@@ -349,7 +350,8 @@ def zero_energy_circle(
     wavelength : array_like
         Path wavelength (m).
     params : mapping, optional
-        String parameters.
+        String parameters; default the thesis string tyre
+        (:func:`shimmylib.load_parameters`).
 
     Returns
     -------
@@ -382,7 +384,8 @@ def critical_wavelength(
     model : str
         A linear string model name.
     params : mapping, optional
-        String parameters.
+        String parameters; default the thesis string tyre
+        (:func:`shimmylib.load_parameters`).
     bracket : (float, float), optional
         Wavelengths (m) that bracket the sign change; default ``(5a, 200a)``.
 

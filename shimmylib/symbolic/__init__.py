@@ -15,7 +15,7 @@ from .lagrange import LinearSecondOrder, lagrange_equations, linearize_second_or
 from .stability import AnalyticBoundaries, analytic_boundaries, hurwitz_conditions
 from .trailing_wheel import (
     ClosedLoop,
-    TrailingWheel,
+    TrailingWheelEquations,
     characteristic_polynomial,
     closed_loop,
     trailing_wheel_equations,
@@ -28,7 +28,7 @@ __all__ = [
     "ClosedLoop",
     "LinearSecondOrder",
     "SymbolicTyre",
-    "TrailingWheel",
+    "TrailingWheelEquations",
     "analytic_boundaries",
     "characteristic_polynomial",
     "closed_loop",

@@ -1,12 +1,13 @@
-"""Symbolic equations of the nonlinear tyre models of chapter 4 (Ran 2016).
+"""Symbolic equations of the tyre models on the trailing wheel (Ran 2016, chapters 2 and 4).
 
 One source per model. Every model is assembled from two parts:
 
 * a *tyre part* (:func:`_tyre_part`) that, given the wheel-centre point and
   the wheel frame, adds its bodies (contact patch, belt), springs, dampers,
   the tyre force and moment, and the first-order relaxation equations of
-  models m (eq. 4.1), mc (eqs. 4.2-4.3), mct (eq. 4.4, 4.21d-e) or mctr
-  (eqs. 4.5-4.14);
+  the string tyres of chapter 2, straight tangent (eq. 2.24) and Kluiters
+  (eq. 2.22), or of models m (eq. 4.1), mc (eqs. 4.2-4.3), mct (eq. 4.4,
+  4.21d-e) and mctr (eqs. 4.5-4.14);
 * a *carrier*: the trailing wheel suspension of Figs. 2.9 and 4.7 (yaw only
   or yaw plus lateral hinge flexibility), or a prescribed wheel-centre path for
   the tyre-only models (chapter 3 protocol).
@@ -16,7 +17,11 @@ with the exact planar kinematics (the large yaw angle psi is kept in sin and
 cos, eq. 4.21). The tyre force ``Fyc`` and moment ``Mzc`` are placeholders
 (symbols ``T_Fy``, ``T_Mz``): the Magic Formula is a force element evaluated
 numerically from the slip quantities the model returns (``slips``), so that
-it is differentiated once on its own and chain-ruled (see codegen).
+it is differentiated once on its own and chain-ruled (see codegen). The string
+tyres use the same split with a linear force element (``mf_variant="linear"``):
+``Fyc = C_Fa alpha_F``, ``Mzc = C_Ma alpha_M`` with the stiffnesses of eq. 2.15
+computed from the string parameters ``a``, ``sigma_string``, ``c_c``
+(:func:`string_stiffnesses`), as :mod:`shimmylib.analysis.linear` does.
 
 Frames: x forward, y to the left, z up; yaw counter-clockwise seen from above;
 the wheel spins at ``Omega = V/R_e`` about its +y axis when rolling forward;
@@ -37,14 +42,22 @@ from .damping import structural_damping_symbolic
 
 __all__ = [
     "INPUT_NAMES",
+    "LINEAR_TYRE_MODELS",
+    "MF_TYRE_MODELS",
     "TYRE_MODELS",
     "SymbolicModel",
     "param",
+    "string_stiffnesses",
     "symbolic_trailing_wheel",
     "symbolic_tyre_only",
 ]
 
-TYRE_MODELS: tuple[str, ...] = ("m", "mc", "mct", "mctr")
+#: string tyres of chapter 2 with a finite state (eqs. 2.22, 2.24): linear force element
+LINEAR_TYRE_MODELS: tuple[str, ...] = ("straight_tangent", "kluiters")
+#: Magic Formula tyres of Table 4.1
+MF_TYRE_MODELS: tuple[str, ...] = ("m", "mc", "mct", "mctr")
+#: every tyre model that is an ODE and goes on the trailing wheel
+TYRE_MODELS: tuple[str, ...] = LINEAR_TYRE_MODELS + MF_TYRE_MODELS
 INPUT_NAMES: tuple[str, ...] = ("y_w", "dy_w", "ddy_w", "psi", "dpsi", "ddpsi")
 
 _t = me.dynamicsymbols._t
@@ -64,6 +77,23 @@ def _p(names: str) -> list[sp.Symbol]:
 
 #: placeholders of the tyre force and moment at the contact patch
 T_FY, T_MZ = sp.symbols("T_Fy T_Mz", real=True)
+
+#: string parameters (data/ names) read by the linear force element
+STRING_PARAMETER_NAMES: tuple[str, ...] = ("a", "sigma_string", "c_c")
+
+
+def string_stiffnesses() -> tuple[sp.Expr, sp.Expr]:
+    """Cornering and aligning stiffness ``(C_Fa, C_Ma)`` of the string tyre (eq. 2.15).
+
+    ``C_Fa = 2 c_c (sigma + a)^2``, ``C_Ma = -C_Fa t_p = -2 c_c a (sigma (sigma + a) + a^2/3)``
+    in the data/ symbols ``c_c``, ``sigma_string``, ``a``: the same expressions as
+    :func:`shimmylib.analysis.linear.symbol_values`, so that both routes read the
+    same parameters with the same meaning.
+    """
+    a, sigma, c_c = _p("a sigma_string c_c")
+    C_Fa = 2 * c_c * (sigma + a) ** 2
+    C_Ma = -2 * c_c * a * (sigma * (sigma + a) + a**2 / 3)
+    return C_Fa, C_Ma
 
 
 @dataclass
@@ -88,10 +118,12 @@ class SymbolicModel:
     zdot : sympy.Matrix
         Right-hand sides of the first-order tyre equations.
     slips : sympy.Matrix
-        Inputs of the Magic Formula: ``(alpha_F, alpha_t)`` for the variant
-        ``"side"`` (m, mc), ``(alpha_F, phi_F, alpha_t, phi_M)`` for ``"turn"``.
+        Inputs of the force element: ``(alpha_F, alpha_t)`` for the Magic
+        Formula variant ``"side"`` (m, mc), ``(alpha_F, phi_F, alpha_t, phi_M)``
+        for ``"turn"``; ``(alpha_F, alpha_M)`` with ``Fyc = C_Fa alpha_F``,
+        ``Mzc = C_Ma alpha_M`` for ``"linear"`` (string tyres).
     mf_variant : str
-        ``"side"`` or ``"turn"``.
+        ``"side"``, ``"turn"`` or ``"linear"``.
     structure : list of int
         Indices in ``q`` of the structural coordinates (trailing wheel).
     M_L, K_L : sympy.Matrix
@@ -130,7 +162,11 @@ class SymbolicModel:
         return list(self.q) + list(self.u) + list(self.z)
 
     def parameters(self) -> list[sp.Symbol]:
-        """Every parameter symbol the model reads (sorted by name), MF ones included."""
+        """Every parameter symbol the model reads (sorted by name), the force element's included.
+
+        The Magic Formula variants read every MF coefficient and ``F_z``; the
+        linear one (string tyres) reads ``a``, ``sigma_string`` and ``c_c`` only.
+        """
         syms: set[sp.Symbol] = set()
         for expr in (self.mass, self.forcing, self.zdot, self.slips):
             syms |= expr.free_symbols
@@ -138,7 +174,11 @@ class SymbolicModel:
             if extra is not None:
                 syms |= extra.free_symbols
         syms -= set(self.states) | set(self.inputs) | {T_FY, T_MZ}
-        names = {s.name for s in syms} | set(MF_PARAMETER_NAMES) | {"F_z"}
+        names = {s.name for s in syms}
+        if self.mf_variant == "linear":
+            names |= set(STRING_PARAMETER_NAMES)
+        else:
+            names |= set(MF_PARAMETER_NAMES) | {"F_z"}
         if self.structure:
             names.add("zeta_s")
         return [param(n) for n in sorted(names)]
@@ -168,9 +208,10 @@ def _in_frame(vec: me.Vector, frame: me.ReferenceFrame) -> tuple[sp.Expr, sp.Exp
 
 def _tyre_part(tyre: str, N: me.ReferenceFrame, W: me.ReferenceFrame, Wc: me.Point) -> _TyrePart:
     """Bodies, forces and relaxation equations of one tyre model."""
-    V, F_z = _p("V F_z")
     m_w, I_wz = _p("m_w I_wz")
     Wc_vel = Wc.vel(N)
+    if tyre in LINEAR_TYRE_MODELS:
+        return _string_tyre(tyre, N, W, Wc)
     if tyre == "m":
         (sigma,) = _p("sigma_mf")
         alpha = me.dynamicsymbols("alpha")
@@ -217,6 +258,66 @@ def _tyre_part(tyre: str, N: me.ReferenceFrame, W: me.ReferenceFrame, Wc: me.Poi
     if tyre == "mctr":
         return _rigid_ring(N, W, Wc)
     raise ValueError(f"unknown tyre model {tyre!r}; valid: {', '.join(TYRE_MODELS)}")
+
+
+def _string_tyre(tyre: str, N: me.ReferenceFrame, W: me.ReferenceFrame, Wc: me.Point) -> _TyrePart:
+    """Straight tangent (eq. 2.24) and Kluiters (eq. 2.22) tyres in the wheel frame.
+
+    The string carries no mass (Sec. 2.3): the whole wheel is rigid, the force
+    acts at the contact centre below the wheel centre. Both models start from
+    the deflection angle ``alpha_p = v_1/sigma`` of the leading contact point
+    (``v_1``: its lateral deflection from the wheel plane), relaxed by the
+    lateral velocity of the leading point ``V_y + a r`` as model m relaxes by
+    ``V_y`` (eq. 4.1): ``sigma alpha_p' = -(V_y + a r) - V_x alpha_p``.
+
+    * Straight tangent (eq. 2.24): the contact line lies along the string at the
+      leading point, ``Fyc = C_Fa alpha_p``, ``Mzc = C_Ma alpha_p``.
+    * Kluiters (eq. 2.22): the Von Schlippe contact line from the leading to
+      the aft point, the travel delay ``2a`` replaced by its (2, 2) Pade
+      approximation (eq. 2.21) in the travelled distance ``ds = V_x dt``. The
+      leading point moves along the heading ``psi - alpha_p``; the heading of
+      the contact line is that heading through the filter
+      ``1/(1 + a d/ds + (a d/ds)^2/3)``. States: the angle ``alpha_l`` from the
+      contact line to the wheel plane and the line's turn slip ``phi_l``
+      (minus its curvature, rad/m, the sign of ``phi = -psi'/V``). Force and
+      moment follow from the mean position and the slope of the line:
+      ``Fyc = C_Fa (sigma alpha_p + a alpha_l)/(sigma + a)``, ``Mzc = C_Ma alpha_l``.
+
+    Written this way only the wheel's velocities enter (no yaw acceleration,
+    no inertial position): the chapter-2 form filters the inertial position
+    ``q`` of the line instead, ``q' / V`` being its slope. Linearised, the
+    transfer functions from ``(y_w, psi)`` to ``(Fy, Mz)`` equal those of
+    :func:`shimmylib.symbolic.tyre.symbolic_tyre` (three states each, so
+    the closed-loop spectra agree).
+    """
+    m_w, I_wz, a, sigma = _p("m_w I_wz a sigma_string")
+    Wc_vel = Wc.vel(N)
+    Vx, Vy = _in_frame(Wc_vel, W)
+    r = W.ang_vel_in(N).dot(N.z)
+    lead = Wc.locatenew("L", a * W.x)  # leading contact point (rigid with the wheel)
+    _, V_ly = _in_frame(lead.v2pt_theory(Wc, N, W), W)  # = V_y + a r
+    alpha_p = me.dynamicsymbols("alpha_p")
+    zsyms = [alpha_p]
+    zdot = [(-V_ly - Vx * alpha_p) / sigma]  # eq. 2.24 (with V -> V_x, dy/dt -> V_y)
+    slips = [alpha_p, alpha_p]
+    extra = {"V_x": Vx, "V_y": Vy, "V_ly": V_ly}
+    if tyre == "kluiters":
+        alpha_l, phi_l = me.dynamicsymbols("alpha_l phi_l")
+        zsyms += [alpha_l, phi_l]
+        zdot += [
+            r + Vx * phi_l,  # the line's heading changes at -V_x phi_l
+            3 * Vx * (alpha_p - alpha_l - a * phi_l) / a**2,  # Pade filter, eq. 2.21
+        ]
+        slips = [(sigma * alpha_p + a * alpha_l) / (sigma + a), alpha_l]
+    elif tyre != "straight_tangent":
+        raise ValueError(f"not a string tyre: {tyre!r}; valid: {', '.join(LINEAR_TYRE_MODELS)}")
+    P = me.Point("P")
+    P.set_pos(Wc, 0)
+    P.set_vel(N, Wc_vel)
+    loads = [(P, T_FY * W.y), (W, T_MZ * W.z)]
+    return _TyrePart(
+        [], 0, 0, 0, loads, [P], zsyms, zdot, slips, "linear", m_w, I_wz, extra,
+    )  # fmt: skip
 
 
 def _rigid_ring(N: me.ReferenceFrame, W: me.ReferenceFrame, Wc: me.Point) -> _TyrePart:
@@ -332,7 +433,8 @@ def symbolic_trailing_wheel(tyre: str, lateral: bool = False) -> SymbolicModel:
 
     Parameters
     ----------
-    tyre : {"m", "mc", "mct", "mctr"}
+    tyre : {"straight_tangent", "kluiters", "m", "mc", "mct", "mctr"}
+        A tyre model of :data:`TYRE_MODELS`.
     lateral : bool
         Include the lateral flexibility of the hinge (coordinate ``y_s``).
 

@@ -6,9 +6,11 @@ The generated module (cached on disk, see :mod:`.codegen`) holds, for states
 ``slips_val``/``slips_jac``
     Magic Formula inputs ``S(X, P)`` and their derivatives.
 ``mf_val``/``mf_grad``
-    The Magic Formula ``T = (Fyc, Mzc)`` of :mod:`shimmylib.tyres.magic_formula`
-    as a function of ``S`` and ``P``, and its gradient with respect to both,
-    differentiated once through its own expression graph.
+    The force element ``T = (Fyc, Mzc)`` as a function of ``S`` and ``P``, and
+    its gradient with respect to both, differentiated once through its own
+    expression graph: the Magic Formula of :mod:`shimmylib.tyres.magic_formula`,
+    or for the string tyres (``MF_VARIANT = "linear"``) the linear law
+    ``(C_Fa S_0, C_Ma S_1)`` with the stiffnesses of eq. 2.15.
 ``dyn_val``/``dyn_jac``/``dyn_jac_x``
     Mass matrix ``M(X, P)`` and forcing ``F(X, T, P)`` (mechanical rows
     followed by the first-order tyre equations), with derivatives (``_x``:
@@ -47,20 +49,26 @@ def model_key(kind: str, tyre: str, lateral: bool, zeta7: str) -> str:
     return codegen.source_hash(parts)
 
 
-def _mf_backend_literal_zero():
-    """The sympy backend of the Magic Formula, with the zero turn slip branch
-    taken when the turn slip is the literal 0 (as the numeric backend does)."""
-    lib = _mf._sympy_backend()
-    lib.where_zero = lambda x, at_zero, other: at_zero if sp.sympify(x) == 0 else other
-    return lib
-
-
 def mf_symbolic(variant: str, slips: list[sp.Symbol], zeta7: str = "atan") -> tuple:
-    """``(Fy, Mz)`` of the Magic Formula as sympy expressions of the slip symbols.
+    """``(Fy, Mz)`` of the force element as sympy expressions of the slip symbols.
 
-    ``variant="side"``: slips ``(alpha_F, alpha_t)`` with zero turn slip;
-    ``"turn"``: ``(alpha_F, phi_F, alpha_t, phi_M)``.
+    Parameters
+    ----------
+    variant : {"side", "turn", "linear"}
+        ``"side"``: Magic Formula of slips ``(alpha_F, alpha_t)`` with zero turn
+        slip; ``"turn"``: of ``(alpha_F, phi_F, alpha_t, phi_M)``; ``"linear"``:
+        ``Fy = C_Fa alpha_F``, ``Mz = C_Ma alpha_M = -C_Fa t_p alpha_M`` of
+        ``(alpha_F, alpha_M)``, with ``C_Fa``, ``C_Ma`` from the string
+        parameters ``a``, ``sigma_string``, ``c_c`` (eq. 2.15, the values
+        :func:`shimmylib.analysis.linear.symbol_values` uses).
+    slips : list of Symbol
+    zeta7 : {"atan", "acos"}
+        Form of the Magic Formula's zeta_7 (not read by ``"linear"``).
     """
+    if variant == "linear":
+        aF, aM = slips
+        C_Fa, C_Ma = nonlinear.string_stiffnesses()
+        return C_Fa * aF, C_Ma * aM
     P = {n: param(n) for n in _mf.MF_PARAMETER_NAMES}
     F_z = param("F_z")
     if variant == "side":
@@ -68,7 +76,8 @@ def mf_symbolic(variant: str, slips: list[sp.Symbol], zeta7: str = "atan") -> tu
         pF = pM = sp.Integer(0)
     else:
         aF, pF, at, pM = slips
-    out = _mf._core(_mf_backend_literal_zero(), aF, pF, at, pM, F_z, P, zeta7, False, "Fy0")
+    # the zero turn slip branch where the slip is the literal 0, as the numeric backend does
+    out = _mf.mf_expressions(aF, pF, at, pM, F_z, P, zeta7=zeta7, literal_zero_turn_slip=True)
     return out["Fy"], out["Mz"]
 
 
@@ -101,7 +110,8 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
         "MF_VARIANT": model.mf_variant,
         "STRUCTURE": list(model.structure),
         "ZETA7": zeta7,
-        "FZ_INDEX": [s.name for s in params].index("F_z"),
+        # the linear force element does not read F_z
+        "FZ_INDEX": next((i for i, s in enumerate(params) if s.name == "F_z"), None),
     }
     src.append("\n".join(f"{k} = {v!r}" for k, v in meta.items()) + "\n\n")
 
@@ -116,7 +126,7 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
         )
     )  # fmt: skip
 
-    # Magic Formula on its own
+    # force element (Magic Formula or linear) on its own
     ssyms = [sp.Symbol(f"S_{i}", real=True) for i in range(S.rows)]
     Fy, Mz = mf_symbolic(model.mf_variant, ssyms, zeta7)
     src.append(_dense("mf_val", ssyms, params, {"T": [Fy, Mz]}, "(Fyc, Mzc) of S", "m"))
@@ -240,7 +250,8 @@ def load_numeric(kind: str, tyre: str, lateral: bool = False, zeta7: str = "atan
     Parameters
     ----------
     kind : {"trailing", "tyre"}
-    tyre : {"m", "mc", "mct", "mctr"}
+    tyre : str
+        A tyre model of :data:`shimmylib.symbolic.nonlinear.TYRE_MODELS`.
     lateral : bool
         Trailing wheel with lateral flexibility.
     zeta7 : {"atan", "acos"}

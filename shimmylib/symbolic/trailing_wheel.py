@@ -32,7 +32,7 @@ from .tyre import SYMBOLS, symbolic_tyre
 
 __all__ = [
     "ClosedLoop",
-    "TrailingWheel",
+    "TrailingWheelEquations",
     "characteristic_polynomial",
     "closed_loop",
     "trailing_wheel_equations",
@@ -42,7 +42,7 @@ Fy, Mz = sp.symbols("F_y M_z", real=True)
 
 
 @dataclass(frozen=True)
-class TrailingWheel:
+class TrailingWheelEquations:
     """Equations of motion of the trailing wheel.
 
     Attributes
@@ -69,7 +69,7 @@ class TrailingWheel:
 
 
 @cache
-def trailing_wheel_equations(lateral: bool = False) -> TrailingWheel:
+def trailing_wheel_equations(lateral: bool = False) -> TrailingWheelEquations:
     """Derive the trailing wheel's equations of motion (Lagrange).
 
     Parameters
@@ -79,7 +79,7 @@ def trailing_wheel_equations(lateral: bool = False) -> TrailingWheel:
 
     Returns
     -------
-    TrailingWheel
+    TrailingWheelEquations
     """
     t = me.dynamicsymbols._t
     S = SYMBOLS
@@ -117,7 +117,7 @@ def trailing_wheel_equations(lateral: bool = False) -> TrailingWheel:
     zero = dict.fromkeys(q, 0)
     Ty = sp.Matrix([[sp.diff(yw_expr, x).subs(zero) for x in q]])
     Tpsi = sp.Matrix([[sp.diff(psi, x) for x in q]])
-    return TrailingWheel(lateral, q, eom, lin, Ty, Tpsi)
+    return TrailingWheelEquations(lateral, q, eom, lin, Ty, Tpsi)
 
 
 @dataclass(frozen=True)

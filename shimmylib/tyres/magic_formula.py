@@ -331,7 +331,8 @@ def turn_slip_factors(
     ``zeta4_M`` those of the moment (``phi_M``, default ``phi``). At zero turn
     slip every factor is 1; for zeta_7 the printed formula is 0/0 there and the
     pure side slip value 1 is used (it multiplies D_r, which is zero there
-    with the thesis tyre).
+    with the thesis tyre). ``params`` as for :func:`magic_formula`; ``None``
+    means the thesis tyre.
     """
     out = _evaluate(alpha, F_z, phi, params, None, phi_M, zeta7, False, "Fy0")
     keys = ("zeta2", "zeta2_M", "zeta3", "zeta4", "zeta4_M", "zeta5", "zeta6", "zeta7", "zeta8")
@@ -339,12 +340,18 @@ def turn_slip_factors(
 
 
 def cornering_stiffness(F_z, params=None):
-    """K_ya = dFy/dalpha at zero slip (eq. I.4g with zeta_3 = 1), in N/rad."""
+    """K_ya = dFy/dalpha at zero slip (eq. I.4g with zeta_3 = 1), in N/rad.
+
+    ``params`` as for :func:`magic_formula`; ``None`` means the thesis tyre.
+    """
     return _evaluate(0.0, F_z, 0.0, params, None, None, "atan", False, "Fy0")["K_ya"][()]
 
 
 def pneumatic_trail(F_z, params=None):
-    """Pneumatic trail at zero slip, t_p = D_t0 (eq. I.5k), in m; -dMz/dFy there."""
+    """Pneumatic trail at zero slip, t_p = D_t0 (eq. I.5k), in m; -dMz/dFy there.
+
+    ``params`` as for :func:`magic_formula`; ``None`` means the thesis tyre.
+    """
     return _evaluate(0.0, F_z, 0.0, params, None, None, "atan", False, "Fy0")["D_t0"][()]
 
 

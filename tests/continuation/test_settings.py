@@ -42,12 +42,12 @@ def assert_same_points(a: cont.Branch, b: cont.Branch) -> None:
 
 # ---------------------------------------------------------------- defaults
 def test_defaults_are_the_former_numbers():
-    engine = Options()  # the engine defaults every function used for the rest
+    # the former engine defaults, which every function used for the rest
     rest = dict(
-        xtol=engine.xtol,
-        loc_tol=engine.loc_tol,
-        cos_min=engine.cos_min,
-        grow=engine.grow,
+        xtol=1e-10,
+        loc_tol=1e-13,
+        cos_min=0.9,
+        grow=1.3,
         detect=True,
         ntst=40,
         ncol=4,
