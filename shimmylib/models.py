@@ -22,7 +22,14 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .continuation.ode import ODE
-from .parameters import ParameterError, load_parameters
+from .parameters import (
+    KIND_RULES,
+    ParameterError,
+    ParameterSet,
+    UnknownParameterError,
+    closest_names,
+    load_parameters,
+)
 from .symbolic.damping import StructureError
 from .symbolic.nonlinear import TYRE_MODELS
 from .symbolic.numeric import load_numeric
@@ -118,7 +125,7 @@ class SuspensionModel(Protocol):
 
 
 def _check_tyre(tyre: str) -> str:
-    if tyre not in TYRE_MODELS:
+    if not isinstance(tyre, str) or tyre not in TYRE_MODELS:
         raise ModelError(
             f"unknown tyre model {tyre!r}; the tyre models that are ODEs (Tables 2.1, 4.1): "
             f"{', '.join(TYRE_MODELS)}"
@@ -126,8 +133,14 @@ def _check_tyre(tyre: str) -> str:
     return tyre
 
 
+def _check_lateral(lateral) -> bool:
+    if not isinstance(lateral, bool | np.bool_):
+        raise ModelError(f"lateral must be True or False, not {lateral!r}")
+    return bool(lateral)
+
+
 def _check_zeta7(zeta7: str) -> str:
-    if zeta7 not in ZETA7_FORMS:
+    if not isinstance(zeta7, str) or zeta7 not in ZETA7_FORMS:
         raise ModelError(f"zeta7 must be one of {ZETA7_FORMS}, not {zeta7!r}")
     return zeta7
 
@@ -153,22 +166,63 @@ _POSITIVE = {
 }
 
 
+#: where a model is laxer than a data/ table: a stiffness may be zero (a free castor,
+#: k_psi = 0, or a continuation through it) and a damping coefficient negative (a what-if
+#: energy source, or a difference quotient at zero damping); never NaN or infinite.
+_MODEL_RULES = {"stiffness": "nonnegative", "damping": "any"}
+
+
 class _Numeric:
     """Shared numerics of the generated models: parameter vector, MF chain rule."""
 
     def __init__(self, mod, params: Mapping[str, float] | None):
         self._mod = mod
         self.param_names: list[str] = list(mod.PARAMS)
-        base = load_parameters() if params is None else params
+        ref = load_parameters()
+        if params is not None and not isinstance(params, Mapping):
+            raise ParameterError(
+                f"params must be a mapping name -> value (a ParameterSet or a dict), "
+                f"not {type(params).__name__}"
+            )
+        base = ref if params is None else params
+        # every name a parameter mapping may hold: the data/ names and the model's own
+        self._known = frozenset(ref) | frozenset(self.param_names)
+        self._check_names(base)
         missing = [n for n in self.param_names if n not in base]
         if missing:
             raise ParameterError(f"parameters missing for model {mod.NAME}: {', '.join(missing)}")
         self._index = {n: i for i, n in enumerate(self.param_names)}
         self.nq, self.nz, self.ns = mod.NQ, mod.NZ, mod.NS
-        self.default_params: dict[str, float] = {n: float(base[n]) for n in self.param_names}
+        # the physical rule of every parameter, by its kind in data/ (see KIND_RULES)
+        kinds = [ref.entry(n).kind if n in ref else "coefficient" for n in self.param_names]
+        self._kinds = kinds
+        rules = np.array([_MODEL_RULES.get(k, KIND_RULES[k][0]) for k in kinds])
+        self._positive = rules == "positive"
+        self._nonnegative = rules == "nonnegative"
+        self._unit = rules == "unit_interval"
+        self.default_params: dict[str, float] = {}
+        for n in self.param_names:
+            try:
+                self.default_params[n] = float(base[n])
+            except (TypeError, ValueError):
+                raise ParameterError(f"{n} = {base[n]!r} is not a number") from None
+
+    def _check_names(self, p: Mapping[str, float]) -> None:
+        """A name no model or data/ table knows is a misspelling, not an extra to ignore."""
+        if isinstance(p, ParameterSet) or p is self.__dict__.get("default_params"):
+            return  # a ParameterSet's names were checked when it was made
+        unknown = [k for k in p if k not in self._known]
+        if unknown:
+            k = unknown[0]
+            close = closest_names(k, self._known)
+            hint = f"; closest valid names: {', '.join(close)}" if close else ""
+            raise UnknownParameterError(
+                f"unknown parameter {k!r} for the model {self._mod.NAME}{hint}"
+            )
 
     def pvec(self, p: Mapping[str, float] | None) -> np.ndarray:
         p = self.default_params if p is None else p
+        self._check_names(p)
         try:
             P = np.array([p[n] for n in self.param_names], dtype=float)
         except KeyError as exc:
@@ -176,8 +230,21 @@ class _Numeric:
                 f"parameter {exc.args[0]!r} missing; the model {self._mod.NAME} reads "
                 f"{', '.join(self.param_names)}"
             ) from None
+        except (TypeError, ValueError):
+            bad = next(n for n in self.param_names if not _is_number(p[n]))
+            raise ParameterError(f"{bad} = {p[bad]!r} is not a number") from None
         self.validate(P)
         return P
+
+    def _kind_ok(self, P: np.ndarray) -> np.ndarray:
+        """Per parameter (and column): finite and within the rule of its kind."""
+        P = np.asarray(P, dtype=float)
+        shape = (-1,) + (1,) * (P.ndim - 1)
+        ok = np.isfinite(P)
+        ok &= ~self._positive.reshape(shape) | (P > 0)
+        ok &= ~self._nonnegative.reshape(shape) | (P >= 0)
+        ok &= ~self._unit.reshape(shape) | ((P >= 0) & (P < 1))
+        return ok
 
     def admissible(self, P: np.ndarray) -> np.ndarray:
         """Which columns of a parameter batch ``P`` (n_params, m) pass the cheap checks.
@@ -188,7 +255,7 @@ class _Numeric:
         """
         P = np.asarray(P, dtype=float)
         ix = self._index
-        ok = np.all(np.isfinite(P), axis=0)
+        ok = np.all(self._kind_ok(P), axis=0)
         for name in _POSITIVE:
             if name in ix:
                 ok &= P[ix[name]] > 0
@@ -201,6 +268,9 @@ class _Numeric:
 
     def validate(self, P: np.ndarray) -> None:
         ix = self._index
+        if not np.all(np.isfinite(P)):
+            n = self.param_names[int(np.argmin(np.isfinite(P)))]
+            raise ParameterError(f"{n} = {P[ix[n]]!r} is not a finite number")
         for name, why in _POSITIVE.items():
             if name in ix and not P[ix[name]] > 0:
                 raise ParameterError(f"{name} = {P[ix[name]]:g}: {why}")
@@ -231,6 +301,18 @@ class _Numeric:
                                         if n in ix)
                             + ": the modal structural damping of eqs. 4.16-4.19 is undefined"
                         )  # fmt: skip
+        bad = np.nonzero(~self._kind_ok(P))[0]
+        if bad.size:
+            n = self.param_names[bad[0]]
+            v = float(P[bad[0]])
+            if not np.isfinite(v):
+                raise ParameterError(f"{n} = {v!r} is not a finite number")
+            kind = self._kinds[bad[0]]
+            raise ParameterError(
+                f"{n} = {v:g}: a {kind} parameter of the model must be "
+                + {"positive": "positive", "nonnegative": "zero or positive",
+                   "unit_interval": "in [0, 1)"}[_MODEL_RULES.get(kind, KIND_RULES[kind][0])]
+            )  # fmt: skip
 
     def tyre(self, X: np.ndarray, P: np.ndarray, grad: bool, grad_p: bool = True):
         """T = MF(S(X)) and, with grad, dT/dX and dT/dP (None unless grad_p)."""
@@ -248,6 +330,14 @@ class _Numeric:
         T_X = np.einsum("ij...,jk...->ik...", G_S, S_X)
         T_P = G_P + np.einsum("ij...,jk...->ik...", G_S, S_P)
         return T, T_X, T_P
+
+
+def _is_number(v) -> bool:
+    try:
+        float(v)
+    except (TypeError, ValueError):
+        return False
+    return True
 
 
 def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -348,13 +438,25 @@ class TrailingWheel(_GeneratedModel, ODE):
         """The generalised coordinates ``q`` (the first ``nq`` states)."""
         return list(self.states[: self._num.nq])
 
+    def _X(self, x, batch: bool = False) -> np.ndarray:
+        """``x`` as floats, refused unless it has one entry (row) per state."""
+        X = np.asarray(x, dtype=float)
+        n = len(self.states)
+        if X.ndim not in ((1, 2) if batch else (1,)) or X.shape[0] != n:
+            want = f"({n}, m)" if batch else f"({n},)"
+            raise ValueError(
+                f"a state of the model {self.tyre} has {n} entries ({', '.join(self.states)}); "
+                f"got an array of shape {X.shape}, expected {want}"
+            )
+        return X
+
     def mass_matrix(self, x=None, p=None) -> np.ndarray:
         """Mass matrix ``M(q)`` (nq, nq) of the second-order equations ``M q'' = F``.
 
         At the state ``x`` (default the equilibrium) and parameters ``p``
         (default ``self.params``).
         """
-        X = self.equilibrium if x is None else np.asarray(x, dtype=float)
+        X = self.equilibrium if x is None else self._X(x)
         P = self._P(p)
         T = self._num.tyre(X, P, grad=False)
         M, _ = self._mod.dyn_val(np.concatenate([X, T]), P)
@@ -396,7 +498,7 @@ class TrailingWheel(_GeneratedModel, ODE):
 
     def f(self, x, p=None) -> np.ndarray:
         """dx/dt at one state ``x`` (n,)."""
-        return self._rhs(np.asarray(x, dtype=float), self._P(p))
+        return self._rhs(self._X(x), self._P(p))
 
     def f_batch(self, X, p=None) -> np.ndarray:
         """dx/dt at many states: ``X`` (n, m) -> (n, m).
@@ -404,35 +506,35 @@ class TrailingWheel(_GeneratedModel, ODE):
         ``p`` is a mapping, or parameter vectors ``(n_params, m)`` in the order
         of :attr:`param_names` (one per column of ``X``; see :meth:`admissible`).
         """
-        return self._rhs(np.asarray(X, dtype=float), self._P(p))
+        return self._rhs(self._X(X, batch=True), self._P(p))
 
     def jac(self, x, p=None) -> np.ndarray:
         """Exact state Jacobian (n, n)."""
-        return self._jacs(np.asarray(x, dtype=float), self._P(p), need_p=False)[0]
+        return self._jacs(self._X(x), self._P(p), need_p=False)[0]
 
     def jac_batch(self, X, p=None) -> np.ndarray:
         """State Jacobians at many states: (n, m) -> (m, n, n).
 
         ``p`` as for :meth:`f_batch`: a mapping or one parameter vector per column.
         """
-        J = self._jacs(np.asarray(X, dtype=float), self._P(p), need_p=False)[0]
+        J = self._jacs(self._X(X, batch=True), self._P(p), need_p=False)[0]
         return np.moveaxis(J, -1, 0)
 
     def jac_p(self, x, p, name: str) -> np.ndarray:
         """Exact derivative of f in parameter ``name`` (n,), through D_s and the MF."""
         self.check_param(name)
-        JP = self._jacs(np.asarray(x, dtype=float), self._P(p))[1]
+        JP = self._jacs(self._X(x), self._P(p))[1]
         return JP[:, self._num._index[name]]
 
     def jac_p_batch(self, X, p, name: str) -> np.ndarray:
         """Parameter derivatives at many states: (n, m) -> (n, m)."""
         self.check_param(name)
-        JP = self._jacs(np.asarray(X, dtype=float), self._P(p))[1]
+        JP = self._jacs(self._X(X, batch=True), self._P(p))[1]
         return JP[:, self._num._index[name]]
 
     def jac_params(self, x, p=None) -> np.ndarray:
         """df/dp for every parameter at once: (n, n_params), columns as :attr:`param_names`."""
-        return self._jacs(np.asarray(x, dtype=float), self._P(p))[1]
+        return self._jacs(self._X(x), self._P(p))[1]
 
     def ivp_functions(self, p=None, u=None):
         """``(fun(t, x), jac(t, x))`` for :func:`scipy.integrate.solve_ivp`, parameters fixed."""
@@ -459,7 +561,7 @@ class TrailingWheel(_GeneratedModel, ODE):
         every coordinate in degrees (angles, ``*_deg``) or millimetres
         (displacements, ``*_mm``).
         """
-        X = np.asarray(x, dtype=float)
+        X = self._X(x, batch=True)
         P = self._P(p)
         return _named_outputs(self._mod, X, P, self.states)
 
@@ -529,7 +631,7 @@ def trailing_wheel(
         Non-physical parameters, or a linearised structure that is not
         positive definite (structural damping undefined).
     """
-    return TrailingWheel(_check_tyre(tyre), bool(lateral), params, _check_zeta7(zeta7))
+    return TrailingWheel(_check_tyre(tyre), _check_lateral(lateral), params, _check_zeta7(zeta7))
 
 
 class TyreOnly(_GeneratedModel):
@@ -558,10 +660,14 @@ class TyreOnly(_GeneratedModel):
         """The tyre's generalised coordinates (the first ``nq`` states; none for m)."""
         return list(self.states[: self._num.nq])
 
-    @staticmethod
-    def _xu(x, u):
+    def _xu(self, x, u):
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
+        if x.ndim == 0 or x.shape[0] != len(self.states):
+            raise ValueError(
+                f"a state of the tyre {self.name} has {len(self.states)} entries "
+                f"({', '.join(self.states) or 'none'}); got an array of shape {x.shape}"
+            )
         if u.shape[0] != len(INPUT_NAMES):
             raise ValueError(f"u must have {len(INPUT_NAMES)} rows {INPUT_NAMES}, got {u.shape}")
         if x.shape[1:] == u.shape[1:]:

@@ -25,9 +25,13 @@ from types import MappingProxyType
 from .units import UNITS, UnitError, to_si
 
 __all__ = [
+    "KIND_RULES",
+    "ParameterEntry",
     "ParameterError",
     "ParameterSet",
     "UnknownParameterError",
+    "check_value",
+    "closest_names",
     "data_dir",
     "load_model_table",
     "load_parameters",
@@ -96,6 +100,33 @@ def data_dir() -> Path:
     raise FileNotFoundError(
         f"shimmylib data folder not found (looked in {here / '_data'} and {here.parent / 'data'})"
     )
+
+
+#: kind -> (rule, explanation): ``positive``, ``nonnegative``, ``unit_interval`` or ``any``
+KIND_RULES: Mapping[str, tuple[str, str]] = MappingProxyType(
+    {k: (rule, why) for k, (_, rule, why) in _KINDS.items()}
+)
+
+
+def closest_names(name: str, names) -> list[str]:
+    """Up to four valid names that look like ``name`` (for error messages)."""
+    names = list(names)
+    close = difflib.get_close_matches(str(name), names, n=4, cutoff=0.5)
+    if not close:  # fall back on a case-insensitive prefix match
+        close = [k for k in names if k.lower().startswith(str(name).lower()[:2])][:4]
+    return close
+
+
+def check_value(
+    name: str, value: float, kind: str, description: str = "", source: str = ""
+) -> None:
+    """Raise :class:`ParameterError` unless ``value`` is finite and physical for its kind.
+
+    The rules of :data:`KIND_RULES` (a mass is positive, a damping
+    coefficient not negative, a damping ratio in [0, 1), ...); the message
+    names the parameter, its value and the reason.
+    """
+    _check_value(name, value, kind, description, source)
 
 
 def _check_value(name: str, value: float, kind: str, description: str, source: str) -> None:
@@ -205,9 +236,7 @@ class ParameterSet(Mapping[str, float]):
 
     # -- helpers ------------------------------------------------------------
     def _unknown(self, name: str) -> UnknownParameterError:
-        close = difflib.get_close_matches(str(name), list(self._values), n=4, cutoff=0.5)
-        if not close:  # fall back on a case-insensitive prefix match
-            close = [k for k in self._values if k.lower().startswith(str(name).lower()[:2])][:4]
+        close = closest_names(name, self._values)
         hint = f"; closest valid names: {', '.join(close)}" if close else ""
         return UnknownParameterError(f"unknown parameter {name!r}{hint}")
 

@@ -59,9 +59,10 @@ def test_malformed_line_and_header(tmp_path):
         read_tir(_edit(tmp_path, "[VERTICAL]", "[VERTICAL"))
 
 
-def test_non_si_units_refused(tmp_path):
-    with pytest.raises(TirError, match="LENGTH = 'mm'"):
-        read_tir(_edit(tmp_path, "LENGTH = 'meter'", "LENGTH = 'mm'"))
+def test_unknown_units_refused(tmp_path):
+    # mm, kN, deg, ... are converted (tests/test_tir_supplier.py); a unit not known is refused
+    with pytest.raises(TirError, match="LENGTH = 'furlong'"):
+        read_tir(_edit(tmp_path, "LENGTH = 'meter'", "LENGTH = 'furlong'"))
 
 
 def test_missing_file():

@@ -68,15 +68,10 @@ def equilibrium_branch(
     x = 0 is an equilibrium for every parameter value, so the branch starts at
     the model's current value of ``name`` clipped into ``bounds``.
     """
-    base = model.params
-    start = float(np.clip(base[name], *bounds))
-    if start == base[name]:
-        return cont.equilibria(model, model.equilibrium, name, bounds, **options)
-    model.params = {**base, name: start}
-    try:
-        return cont.equilibria(model, model.equilibrium, name, bounds, **options)
-    finally:
-        model.params = base
+    start = float(np.clip(model.params[name], *bounds))
+    if start != model.params[name]:
+        model = model.replace(**{name: start})  # the caller's model stays as it is
+    return cont.equilibria(model, model.equilibrium, name, bounds, **options)
 
 
 def hopf_points(
@@ -228,7 +223,6 @@ def hopf_curves(
                  hi_b - 0.02 * (hi_b - lo_b)]  # fmt: skip
     scales = [bounds[a][1] - bounds[a][0], hi_b - lo_b]
     curves: list[cont.Branch] = []
-    base = dict(model.params)
     todo = [float(v) for v in seeds]
     if grid is not None:
         g0 = np.asarray(grid[0], dtype=float)
@@ -238,13 +232,7 @@ def hopf_curves(
     rounds = 0
     while todo:
         v = todo.pop(0)
-        p = dict(base)
-        p[b] = float(v)
-        model.params = p
-        try:
-            hs = hopf_points(model, a, bounds[a])
-        finally:
-            model.params = base
+        hs = hopf_points(model.replace(**{b: float(v)}), a, bounds[a])
         for h in hs:
             if any(_near(c, h.params, names, scales) for c in curves):
                 continue

@@ -172,6 +172,8 @@ def simulate(
         raise ValueError(f"t_end must be a time after the start or a span (t0, t1), not {t_end}")
     x0 = np.asarray(x0, dtype=float)
     states = list(model.states)
+    if not np.all(np.isfinite(x0)):
+        raise ValueError(f"x0 must be finite numbers, got {x0.tolist()}")
     if x0.ndim == 2 and x0.shape[0] == len(states):
         if events or u is not None:
             raise ValueError("a batch of initial states takes no events and no input u")

@@ -18,6 +18,7 @@ Nothing here knows the thesis: ranges, loads and speeds are the caller's.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -343,6 +344,7 @@ def stability_map(
     """
     (a, lo_a, hi_a), (b, lo_b, hi_b) = x, y
     for n, lo, hi in (x, y):
+        model.check_param(n)
         if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
             raise ValueError(f"the range of {n} must be finite and increasing, got ({lo}, {hi})")
     names = (a, b)
@@ -359,12 +361,8 @@ def stability_map(
     scales = [hi_a - lo_a, hi_b - lo_b]
     for vb in (base.get(b, 0.5 * (lo_b + hi_b)), 0.5 * (lo_b + hi_b), lo_b, hi_b):
         vb = float(np.clip(vb, lo_b, hi_b))
-        p = {**base, b: vb, a: float(np.clip(base[a], lo_a, hi_a))}
-        model.params = p
-        try:
-            eq = cont.equilibria(model, model.equilibrium, a, bounds[a], settings=settings)
-        finally:
-            model.params = base
+        at = model.replace(**{b: vb, a: float(np.clip(base[a], lo_a, hi_a))})
+        eq = cont.equilibria(at, at.equilibrium, a, bounds[a], settings=settings)
         for bp in eq.of_kind("BP") + eq.of_kind("LP"):
             pt = {a: bp.params[a], b: vb}
             if _distance_to(div, names, scales, pt) < 1e-3:
@@ -429,9 +427,17 @@ def limit_cycles(
         Each with ``.points`` (a column per parameter and state, ``max_<s>``
         and ``min_<s>`` over the orbit, ``period``, ``stable``), ``.special``
         (folds LPC, period doublings PD, torus NS) and ``.stop_reason``.
+
+    Warns
+    -----
+    IncompleteBranchWarning
+        A branch that stopped at ``max_points`` or on a failed step, before a
+        bound or another Hopf point; its ``stop_reason`` then begins with
+        ``incomplete:`` and says what to try (``branch.complete`` is False).
     """
     from .bifurcation import hopf_points
 
+    model.check_param(name)
     hs = hopf_points(model, name, bounds, settings=None)
     branches: list[cont.Branch] = []
     width = bounds[1] - bounds[0]
@@ -448,5 +454,32 @@ def limit_cycles(
                 done = True
         if done:
             continue
-        branches.append(cont.cycles(model, h, name, bounds, settings=settings, **options))
+        br = cont.cycles(model, h, name, bounds, settings=settings, **options)
+        _mark_incomplete(br, h, hs, name)
+        branches.append(br)
     return branches
+
+
+_STALLED = ("reached max_points", "step size fell below", "could not land")
+
+
+def _mark_incomplete(br: cont.Branch, h, hs, name: str) -> None:
+    """Say so, in the stop reason and with a warning, when a branch stopped short."""
+    why = br.stop_reason
+    if not any(s in why for s in _STALLED):
+        return
+    others = [o.params[name] for o in hs if o is not h]
+    expect = ""
+    if others:
+        near = min(others, key=lambda v: abs(v - h.params[name]))
+        expect = f"; it was expected to end at the Hopf point at {name} = {near:.6g} and did not"
+    br.stop_reason = (
+        f"incomplete: {why}{expect}; try a finer mesh (ntst=80) or more points "
+        f"(max_points={2 * len(br.points)})"
+    )
+    warnings.warn(
+        f"the limit-cycle branch from the Hopf point at {name} = {h.params[name]:.6g} is "
+        f"{br.stop_reason}",
+        cont.IncompleteBranchWarning,
+        stacklevel=3,
+    )

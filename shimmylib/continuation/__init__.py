@@ -41,7 +41,7 @@ Conventions
   complex-safe; complex numbers never reach a user's ``jac`` or ``jac_p``.
 """
 
-from .branch import KINDS, Branch, SpecialPoint
+from .branch import KINDS, Branch, IncompleteBranchWarning, SpecialPoint
 from .curves import cycle_fold_curve, fold_curve, hopf_curve
 from .cycles import cycles
 from .equilibria import equilibria
@@ -51,6 +51,7 @@ from .settings import CURVES, CYCLE_FOLD_CURVE, CYCLES, EQUILIBRIA, Continuation
 __all__ = [
     "ODE",
     "Branch",
+    "IncompleteBranchWarning",
     "SpecialPoint",
     "KINDS",
     "ContinuationError",

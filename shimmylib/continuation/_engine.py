@@ -310,6 +310,33 @@ def _events(prob: Problem, a: Rec, b: Rec, opts: Options) -> list[tuple[float, R
     return found
 
 
+def _cap_at_bounds(prob: Problem, a: Rec, ds: float) -> float:
+    """Shorten a step whose prediction would pass a bound by more than a small margin.
+
+    The last step of a branch lands on its bound from a point beyond it; that
+    point must stay where the model is defined. The margin is 5% of the range,
+    and never more than half the bound's own size, so that a positive bound
+    (a speed, a load, a stiffness) is never predicted past zero.
+    """
+    for idx, lo, hi, _name in prob.bounds:
+        ti = a.t[idx]
+        width = hi - lo
+        if ti == 0 or not (np.isfinite(width) and width > 0):
+            continue
+        unit = (prob.param_value(idx, hi) - prob.param_value(idx, lo)) / width
+        for bound, sign in ((lo, -1.0), (hi, 1.0)):
+            bval = prob.param_value(idx, bound)
+            margin = 0.05 * width
+            if bval != 0 and unit > 0:
+                margin = min(margin, 0.5 * abs(bval) / unit)
+            target = bound + sign * margin
+            pred = a.y[idx] + ds * ti
+            inside = a.y[idx] >= lo if sign < 0 else a.y[idx] <= hi
+            if inside and sign * (pred - target) > 0:
+                ds = (target - a.y[idx]) / ti
+    return ds
+
+
 def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
     """Continue from ``start`` along ``start.t``; return the points and the stop reason."""
     for idx, value, _name in prob.user_points:
@@ -324,6 +351,7 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
         if len(recs) >= opts.max_points:
             return recs, f"reached max_points = {opts.max_points}"
         row = prob.weights * a.t
+        ds = _cap_at_bounds(prob, a, ds)
         yp = a.y + ds * a.t
         prob.set_reference(yp)
         sol, chord = None, False

@@ -74,6 +74,13 @@ class SpecialPoint:
         return f"SpecialPoint(kind={self.kind!r}, {ps}, index={self.index})"
 
 
+class IncompleteBranchWarning(UserWarning):
+    """A branch stopped before it reached a bound or the point it was expected to end at.
+
+    Its ``stop_reason`` begins with ``incomplete:`` and says what to try.
+    """
+
+
 class Branch:
     """A computed branch: points, special points and why it stopped.
 
@@ -123,6 +130,11 @@ class Branch:
 
     def __len__(self) -> int:
         return len(self.points)
+
+    @property
+    def complete(self) -> bool:
+        """False when the stop reason says the branch is incomplete (``incomplete: ...``)."""
+        return not self.stop_reason.startswith("incomplete:")
 
     def of_kind(self, kind: str) -> list[SpecialPoint]:
         """The special points of one kind, in branch order."""

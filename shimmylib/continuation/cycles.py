@@ -49,6 +49,14 @@ def _orbit_input(sys: ODE, orbit: Any) -> tuple[np.ndarray, np.ndarray]:
     sys.check_state(X[0], "the orbit's state")
     if t.size < 8 or not np.all(np.diff(t) > 0):
         raise ContinuationError("orbit times must be increasing, with at least 8 samples")
+    if not np.all(np.isfinite(X)):
+        raise ContinuationError("the orbit X contains non-finite values")
+    swing = np.ptp(X, axis=0)
+    if not np.any(swing > 1e-12 * max(1.0, float(np.abs(X).max()))):
+        raise ContinuationError(
+            "the orbit X is constant (an equilibrium, not a cycle): start from a Hopf point "
+            "or from one period of an oscillation"
+        )
     return t, X
 
 

@@ -7,6 +7,7 @@ central differences.  Complex numbers never reach a user's ``jac`` or ``jac_p``.
 
 from __future__ import annotations
 
+import copy
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 
@@ -170,6 +171,18 @@ class ODE:
             raise ContinuationError(f"{what} contains non-finite values")
         return x
 
+    def replace(self, **values: float) -> ODE:
+        """A copy of the system with some parameter values replaced; this one is unchanged.
+
+        The copy shares the (immutable) right-hand side and its derivatives,
+        so it costs nothing; what the copy learns about ``f`` (complex-step
+        safety, vectorisation) is its own.
+        """
+        new = copy.copy(self)
+        new.params = self.with_params(**values)
+        new._cstep_p = dict(self._cstep_p)
+        return new
+
     def with_params(self, **values: float) -> dict[str, float]:
         """A new parameter dict with some values replaced."""
         p = dict(self.params)
@@ -188,14 +201,27 @@ class ODE:
         """State Jacobian ``df/dx`` (n, n)."""
         p = self.params if p is None else p
         if self._jac is not None:
-            return np.asarray(self._jac(x, p), dtype=float)
+            J = np.asarray(self._jac(x, p), dtype=float)
+            n = np.size(x)
+            if J.shape != (n, n):
+                raise ContinuationError(
+                    f"the jac supplied returned an array of shape {J.shape} at a state of "
+                    f"{n} entries; it must return the ({n}, {n}) matrix df/dx"
+                )
+            return J
         return self._numjac(np.asarray(x, dtype=float), p)
 
     def jac_p(self, x: np.ndarray, p: Mapping[str, float] | None, name: str) -> np.ndarray:
         """Parameter derivative ``df/dp[name]`` (n,)."""
         p = self.params if p is None else p
         if self._jac_p is not None:
-            return np.asarray(self._jac_p(x, p, name), dtype=float)
+            d = np.asarray(self._jac_p(x, p, name), dtype=float)
+            if d.shape != np.shape(x):
+                raise ContinuationError(
+                    f"the jac_p supplied returned an array of shape {d.shape} for parameter "
+                    f"{name!r}; it must return df/d{name} of the state's shape {np.shape(x)}"
+                )
+            return d
         return self._numjac_p(np.asarray(x, dtype=float), p, name)
 
     def f_batch(self, X: np.ndarray, p: Mapping[str, float] | None = None) -> np.ndarray:
