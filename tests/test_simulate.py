@@ -76,3 +76,26 @@ def test_period_orbit_cuts_one_period_between_upward_crossings():
     t, X = res.period_orbit()
     assert X.shape == (t.size, len(sys_.states)) and t[0] == 0.0
     assert X[0, 0] < 0 <= X[1, 0] and X[-1, 0] < 0  # from one upward crossing to the next
+
+
+def test_progress_is_reported_and_a_time_limit_stops_cleanly():
+    import time
+
+    sys_ = trailing_wheel("m")
+    x0 = sys_.equilibrium.copy()
+    x0[0] = np.radians(1.0)
+    seen = []
+    res = simulate(sys_, 0.2, x0=x0, progress=lambda t, t1: seen.append((t, t1)))
+    assert res.completed and seen and seen[-1][1] == 0.2 and seen[-1][0] == pytest.approx(0.2)
+    assert all(b[0] >= a[0] for a, b in zip(seen, seen[1:], strict=False))
+
+    def slow(t, t1):
+        time.sleep(0.01)
+
+    res = simulate(sys_, 50.0, x0=x0, progress=slow, time_limit=0.3)
+    assert not res.completed and "wall-time limit of 0.3 s" in res.message
+    assert 0 < res.t_reached < 50.0 and res.t[-1] <= res.t_reached
+    runs = simulate(sys_, 50.0, x0=np.stack([x0, 2 * x0], axis=1), progress=slow, time_limit=0.3)
+    assert all(not r.completed and "wall-time limit" in r.message for r in runs)
+    with pytest.raises(ValueError, match="time_limit"):
+        simulate(sys_, 1.0, x0=x0, time_limit=0.0)

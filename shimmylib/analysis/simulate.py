@@ -10,6 +10,7 @@ with the time reached; with ``check=True`` a failure raises
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -124,6 +125,8 @@ def simulate(
     blowup: float = 1e3,
     dense_output: bool = False,
     check: bool = True,
+    progress: Callable[[float, float], None] | None = None,
+    time_limit: float | None = None,
 ) -> SimulationResult | list[SimulationResult]:
     """Integrate a model from ``x0`` to ``t_end`` with its exact Jacobian.
 
@@ -161,7 +164,13 @@ def simulate(
     dense_output : bool
     check : bool
         Raise :class:`SimulationError` when the run does not reach ``t1`` for
-        any reason other than a terminal user event.
+        any reason other than a terminal user event or the time limit.
+    progress : callable, optional
+        ``progress(t, t1)``, called after every step (e.g. to drive a bar).
+    time_limit : float, optional
+        Wall time (s) after which the run stops cleanly: the result holds the
+        states up to the time reached, ``completed`` is False and ``message``
+        says so.
 
     Returns
     -------
@@ -170,6 +179,11 @@ def simulate(
     t_span = (0.0, float(t_end)) if np.ndim(t_end) == 0 else tuple(map(float, t_end))
     if len(t_span) != 2 or not t_span[1] > t_span[0]:
         raise ValueError(f"t_end must be a time after the start or a span (t0, t1), not {t_end}")
+    if time_limit is not None and not float(time_limit) > 0:
+        raise ValueError(f"time_limit must be a positive number of seconds, not {time_limit!r}")
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be callable as progress(t, t_end), not {progress!r}")
+    watch = _watch(progress, time_limit, t_span[1])
     x0 = np.asarray(x0, dtype=float)
     states = list(model.states)
     if not np.all(np.isfinite(x0)):
@@ -178,7 +192,7 @@ def simulate(
         if events or u is not None:
             raise ValueError("a batch of initial states takes no events and no input u")
         return _simulate_batch(
-            model, x0, t_span, params, method, t_eval, rtol, atol, max_step, blowup, check
+            model, x0, t_span, params, method, t_eval, rtol, atol, max_step, blowup, check, watch
         )
     if x0.shape != (len(states),):
         raise ValueError(
@@ -199,6 +213,8 @@ def simulate(
         ev_list.append(_event(fn, name, terminal, direction))
     blow = _event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0)
     ev_list.append(blow)
+    if watch is not None:
+        ev_list.append(watch)
     kwargs = {"jac": jac} if method in STIFF_METHODS else {}
     with np.errstate(all="ignore"):
         sol = solve_ivp(
@@ -207,13 +223,20 @@ def simulate(
         )  # fmt: skip
     t_reached = float(sol.t[-1]) if sol.t.size else float(t_span[0])
     events_out = {n: np.asarray(sol.t_events[i]) for i, n in enumerate(names)}
-    blew = len(sol.t_events[-1]) > 0
+    i_blow = len(names)
+    blew = len(sol.t_events[i_blow]) > 0
+    timed_out = watch is not None and len(sol.t_events[-1]) > 0
     finite = bool(np.all(np.isfinite(sol.y)))
-    user_stop = sol.status == 1 and not blew
+    user_stop = sol.status == 1 and not blew and not timed_out
     completed = sol.status == 0 and finite
-    if blew:
+    if timed_out:
         message = (
-            f"the run blew up: a state exceeded {blowup:g} at t = {sol.t_events[-1][0]:.6g} s "
+            f"stopped at the wall-time limit of {time_limit:g} s at t = {t_reached:.6g} s "
+            f"(of {t_span[1]:g} s)"
+        )
+    elif blew:
+        message = (
+            f"the run blew up: a state exceeded {blowup:g} at t = {sol.t_events[i_blow][0]:.6g} s "
             f"(of {t_span[1]:g} s)"
         )
     elif not finite:
@@ -225,7 +248,7 @@ def simulate(
         message = f"stopped by event {', '.join(stop)} at t = {t_reached:.6g} s"
     else:
         message = f"reached t = {t_reached:.6g} s"
-    if check and not completed and not user_stop:
+    if check and not completed and not user_stop and not timed_out:
         raise SimulationError(message)
     ok = np.all(np.isfinite(sol.y), axis=0)
     t, x = sol.t[ok], sol.y[:, ok]
@@ -243,8 +266,39 @@ def simulate(
     )  # fmt: skip
 
 
+def _watch(progress, time_limit, t_end):
+    """A terminal event that reports progress and crosses zero at the wall-time limit.
+
+    solve_ivp evaluates events after every step, so this is the one hook into
+    its loop; the value changes sign once the limit has passed, and the run
+    stops at the step where it did, with everything before it kept.
+    """
+    if progress is None and time_limit is None:
+        return None
+    deadline = None if time_limit is None else time.monotonic() + float(time_limit)
+    last = [-np.inf]  # latest time reported
+    state = {"t_ok": -np.inf, "t_mark": None}  # the root, frozen once the limit has passed
+
+    def g(t, x):
+        if progress is not None and t > last[0]:
+            last[0] = t
+            progress(float(t), float(t_end))
+        if deadline is None:
+            return 1.0
+        if state["t_mark"] is None:
+            if time.monotonic() < deadline:
+                state["t_ok"] = max(state["t_ok"], t)
+                return 1.0
+            # from now on a function of t alone, so that the root search is consistent
+            t_ok = state["t_ok"] if np.isfinite(state["t_ok"]) else t
+            state["t_mark"] = 0.5 * (t_ok + t) if t > t_ok else t
+        return state["t_mark"] - t
+
+    return _event(g, "wall-time limit", True, -1.0)
+
+
 def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_step, blowup,
-                    check) -> list[SimulationResult]:  # fmt: skip
+                    check, watch=None) -> list[SimulationResult]:  # fmt: skip
     """k runs of an autonomous model as one system with a block-diagonal Jacobian."""
     n, k = X0.shape
     p = dict(model.params) if params is None else dict(model.params, **dict(params))
@@ -261,22 +315,26 @@ def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_s
         return out
 
     blow = _event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0)
+    evs = [blow] if watch is None else [blow, watch]
     kwargs = {"jac": jac} if method in STIFF_METHODS else {}
     with np.errstate(all="ignore"):
         sol = solve_ivp(
-            rhs, t_span, X0.ravel(order="F"), method=method, events=[blow], rtol=rtol,
+            rhs, t_span, X0.ravel(order="F"), method=method, events=evs, rtol=rtol,
             atol=atol, max_step=max_step, dense_output=True, **kwargs,
         )  # fmt: skip
     t_reached = float(sol.t[-1])
     finite = bool(np.all(np.isfinite(sol.y)))
     completed = sol.status == 0 and finite
-    if len(sol.t_events[0]):
+    timed_out = watch is not None and len(sol.t_events[1]) > 0
+    if timed_out:
+        message = f"stopped at the wall-time limit at t = {t_reached:.6g} s (of {t_span[1]:g} s)"
+    elif len(sol.t_events[0]):
         message = f"a run blew up: a state exceeded {blowup:g} at t = {sol.t_events[0][0]:.6g} s"
     elif not completed:
         message = f"the solver failed at t = {t_reached:.6g} s (of {t_span[1]:g} s): {sol.message}"
     else:
         message = f"reached t = {t_reached:.6g} s"
-    if check and not completed:
+    if check and not completed and not timed_out:
         raise SimulationError(message)
     t = np.asarray(t_eval, dtype=float) if t_eval is not None else sol.t
     t = t[(t >= t_span[0]) & (t <= t_reached)]

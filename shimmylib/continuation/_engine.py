@@ -8,7 +8,9 @@ bounds and user values, and locating zeros of test functions along the step.
 
 from __future__ import annotations
 
+import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,6 +51,9 @@ class Options:
     grow: float
     detect: bool
     chord: bool
+    time_limit: float | None = None
+    progress: Callable[[int, int, str], None] | None = None
+    t_start: float | None = None  # wall clock of the run's start (both directions share it)
 
 
 @dataclass
@@ -346,10 +351,17 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
     a = start
     a_fac = None
     ds = opts.ds
+    if opts.t_start is None:
+        opts.t_start = time.monotonic()
     W0 = prob.weights
     while True:
         if len(recs) >= opts.max_points:
             return recs, f"reached max_points = {opts.max_points}"
+        if opts.time_limit is not None and time.monotonic() - opts.t_start > opts.time_limit:
+            return recs, (
+                f"incomplete: wall-time limit of {opts.time_limit:g} s reached after "
+                f"{len(recs)} points at {prob.describe(a.y)}"
+            )
         row = prob.weights * a.t
         ds = _cap_at_bounds(prob, a, ds)
         yp = a.y + ds * a.t
@@ -419,6 +431,8 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
                 if np.sqrt(e @ (w * e)) < 0.1 * abs(ds) and travelled > 4 * abs(ds):
                     return recs, "closed on itself (a closed curve)"
         b.extra["ds"] = ds
+        if opts.progress is not None:
+            opts.progress(len(recs), opts.max_points, prob.describe(b.y))
         b2 = prob.after_accept(b, len(recs))
         # Same discretisation: this factorisation serves the next chord iterations.
         a_fac = fac if (b2 is b and hit is None) else None

@@ -122,6 +122,9 @@ class Branch:
         self.parameters = tuple(parameters)
         self.points = points
         self.special = special
+        if "incomplete: " in stop_reason and not stop_reason.startswith("incomplete: "):
+            # one direction of a two-way run stopped short: the branch is incomplete
+            stop_reason = "incomplete: " + stop_reason.replace("incomplete: ", "")
         self.stop_reason = stop_reason
         self.eigenvalues = eigenvalues or []
         self._orbits = orbits or []

@@ -28,6 +28,7 @@ import dataclasses
 import difflib
 import math
 import numbers
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -110,6 +111,14 @@ class ContinuationSettings:
         degree of the orbit on each interval, 1 to 7.
     adapt : int
         Cycles: re-distribute the mesh every ``adapt`` accepted points (0: fixed mesh).
+    time_limit : float or None
+        Wall time (s) after which a run stops cleanly with the points found so
+        far and a ``stop_reason`` beginning ``incomplete: wall-time limit``;
+        None: no limit.
+    progress : callable or None
+        ``progress(n_points, max_points, where)``, called after every accepted
+        point (``where`` describes it in the user's parameters), e.g. to show
+        progress in a notebook; None: silent.
 
     Raises
     ------
@@ -131,6 +140,8 @@ class ContinuationSettings:
     ntst: int = 40
     ncol: int = 4
     adapt: int = 3
+    time_limit: float | None = None
+    progress: Callable[[int, int, str], None] | None = None
 
     def __post_init__(self) -> None:
         for name in ("ds", "ds_min", "ds_max", "xtol", "loc_tol"):
@@ -161,6 +172,18 @@ class ContinuationSettings:
             if not isinstance(value, bool | np.bool_):
                 raise _error(name, f"must be True or False, got {value!r}")
             self._set(name, bool(value))
+        if self.time_limit is not None:
+            try:
+                limit = float(self.time_limit)
+            except (TypeError, ValueError):
+                raise _error(
+                    "time_limit", f"must be seconds or None, got {self.time_limit!r}"
+                ) from None
+            if not limit > 0:
+                raise _error("time_limit", f"must be > 0 s, got {self.time_limit!r}")
+            self._set("time_limit", limit)
+        if self.progress is not None and not callable(self.progress):
+            raise _error("progress", f"must be callable or None, got {self.progress!r}")
 
     def _set(self, name: str, value: Any) -> None:
         # Frozen: normalised values (float, int, bool) go in through object.__setattr__.
@@ -202,6 +225,8 @@ class ContinuationSettings:
             grow=self.grow,
             detect=self.detect,
             chord=self.chord,
+            time_limit=self.time_limit,
+            progress=self.progress,
         )
 
 

@@ -52,6 +52,8 @@ def test_defaults_are_the_former_numbers():
         ntst=40,
         ncol=4,
         adapt=3,
+        time_limit=None,
+        progress=None,
     )
     expected = {
         "EQUILIBRIA": dict(ds=0.01, ds_min=1e-9, ds_max=0.05, max_points=1000, max_newton=10),
@@ -72,7 +74,8 @@ def test_options_carry_every_engine_field():
     opts = cont.CYCLE_FOLD_CURVE.options()
     assert isinstance(opts, Options)
     for f in dataclasses.fields(Options):
-        assert getattr(opts, f.name) == getattr(cont.CYCLE_FOLD_CURVE, f.name)
+        if f.name != "t_start":  # the run's own clock, not a setting
+            assert getattr(opts, f.name) == getattr(cont.CYCLE_FOLD_CURVE, f.name)
     assert opts is not cont.CYCLE_FOLD_CURVE.options()  # a fresh working copy per run
 
 
@@ -300,3 +303,38 @@ def test_no_import_circle_in_continuation():
     assert "cycle_problem" in graph["cycles"] and "cycle_problem" in graph["curves"]
     assert not graph["cycle_problem"] & {"cycles", "curves", "__init__"}
     assert "cycles" not in graph["curves"] and "curves" not in graph["cycles"]
+
+
+# ---------------------------------------------------------------- long runs
+def test_progress_is_reported_after_every_point():
+    seen = []
+    br = cont.equilibria(
+        hnf(), [0.0, 0.0], "mu", BOUNDS,
+        progress=lambda n, nmax, where: seen.append((n, nmax, where)),
+    )  # fmt: skip
+    assert len(seen) >= len(br.points) // 2  # every accepted point (special points located too)
+    assert all(nmax == cont.EQUILIBRIA.max_points for _, nmax, _ in seen)
+    assert "mu =" in seen[-1][2]
+
+
+def test_a_wall_time_limit_stops_cleanly_with_a_partial_branch():
+    import time
+
+    def slow(n, nmax, where):
+        time.sleep(0.02)
+
+    br = cont.equilibria(
+        hnf(), [0.0, 0.0], "mu", BOUNDS, ds_max=0.002, progress=slow,
+        time_limit=0.2,
+    )  # fmt: skip
+    assert (
+        br.stop_reason.startswith("incomplete: ") and "wall-time limit of 0.2 s" in br.stop_reason
+    )
+    assert not br.complete and 2 <= len(br.points) < 100
+
+
+def test_a_bad_time_limit_is_refused():
+    with pytest.raises(cont.ContinuationError, match="time_limit"):
+        cont.ContinuationSettings(time_limit=-1.0)
+    with pytest.raises(cont.ContinuationError, match="progress"):
+        cont.ContinuationSettings(progress=3)
