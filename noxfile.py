@@ -66,8 +66,8 @@ def notebooks(session: nox.Session) -> None:
 
 @nox.session(python="3.11")
 def book(session: nox.Session) -> None:
-    """Build the HTML book (every notebook executed) and check it is offline."""
-    session.install(*PINS, ".[test,book]")
+    """Build the HTML book (every notebook executed), check it is offline, check it in a browser."""
+    session.install(*PINS, ".[test,book,browser]")
     if shutil.which("npm") is None:
         session.error("npm is needed to fetch MathJax, require.js and the widget manager")
     with session.chdir(ROOT / "book"):
@@ -95,8 +95,21 @@ def book(session: nox.Session) -> None:
         "-p",
         "no:cacheprovider",
         "book_tests/test_html_offline.py",
+        "book_tests/test_reader_view.py",
         "--html-dir",
         str(HTML),
+    )
+    # every page in headless Chromium (Debian's chromium and chromium-driver, see .ci/run);
+    # screenshots, the printed chapter and summary.txt land in build/book/browser-check
+    session.run(
+        "pytest",
+        "-s",
+        "-p",
+        "no:cacheprovider",
+        "book_tests/test_browser.py",
+        "--html-dir",
+        str(HTML),
+        "--durations=3",
     )
     session.log(f"the book is at {HTML / 'index.html'}")
 

@@ -35,6 +35,7 @@ latex:
 sphinx:
   local_extensions:
     offline_assets: _ext/
+    reader_view: _ext/
   config:
     # Everything the page needs in a browser is served from _static (no CDN):
     # the staged _vendor folder holds MathJax, require.js and the widget manager
@@ -43,11 +44,16 @@ sphinx:
     mathjax_path: "mathjax/tex-mml-chtml.js"
     nb_ipywidgets_js:
       "require.js": {}
+      # fonts and label math of the widget manager (see _ext/reader_view.py)
+      "widgets-setup.js": {}
       "html-manager/embed-amd.js":
         # widgets outside the bundled controls would be looked up here (locally)
         data-jupyter-widgets-cdn: "_static/html-manager/"
     nb_execution_raise_on_error: true
     nb_merge_streams: true
+    # text/markdown outputs (the scorecard's table) are parsed as MyST, which has
+    # tables; the default, CommonMark, would print the table as one paragraph
+    nb_render_markdown_format: myst
     numfig: true
     # figure headings (###) sit directly under a page title in some chapters
     suppress_warnings: ["mystnb.unknown_mime_type", "myst.header"]

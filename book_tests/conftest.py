@@ -10,6 +10,12 @@ def pytest_addoption(parser):
         help="staged book folder whose notebooks are executed in place (default build/book-src)",
     )
     parser.addoption("--html-dir", default=None, help="built HTML folder to check")
+    parser.addoption(
+        "--browser-out",
+        default=None,
+        help="folder for the browser check's screenshots and PDF "
+        "(default: browser-check/ beside the HTML's _build folder)",
+    )
 
 
 def pytest_generate_tests(metafunc):

@@ -26,6 +26,7 @@ dependencies:
       - executing==2.3.0
       - fastjsonschema==2.22.3
       - fonttools==4.69.1
+      - h11==0.16.0
       - idna==3.22
       - imagesize==2.0.1
       - importlib-metadata==10.2.0
@@ -60,6 +61,7 @@ dependencies:
       - nbformat==5.11.1
       - nest-asyncio2==1.7.4
       - numpy==2.4.6
+      - outcome==1.3.0.post0
       - packaging==26.4
       - pandas==3.1.2
       - parso==0.8.8
@@ -76,6 +78,7 @@ dependencies:
       - pydata-sphinx-theme==0.17.1
       - pygments==2.21.0
       - pyparsing==3.3.3
+      - pysocks==1.7.1
       - pytest-xdist==3.9.0
       - pytest==9.2.0
       - python-dateutil==4.0.0
@@ -86,8 +89,11 @@ dependencies:
       - rpds-py==2026.9.1
       - ruff==0.17.7
       - scipy==1.17.1
+      - selenium==4.51.0
       - setuptools==84.2.1
+      - sniffio==1.3.1
       - snowballstemmer==3.2.1
+      - sortedcontainers==2.4.0
       - soupsieve==4.1.4
       - sphinx-book-theme==1.3.0
       - sphinx-comments==0.0.3
@@ -112,10 +118,14 @@ dependencies:
       - tabulate==0.10.0
       - tornado==6.6.2
       - traitlets==5.16.1
+      - trio-websocket==0.12.2
+      - trio==0.35.0
       - typing-extensions==4.16.0
       - tzdata==2026.6
       - urllib3==2.8.0
       - wcwidth==0.9.6
+      - websocket-client==1.9.2
       - wheel==0.48.0
       - widgetsnbextension==4.0.16
+      - wsproto==1.3.2
       - zipp==4.1.2
