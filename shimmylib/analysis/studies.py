@@ -18,6 +18,7 @@ Nothing here knows the thesis: ranges, loads and speeds are the caller's.
 
 from __future__ import annotations
 
+import re
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -294,6 +295,20 @@ def _turning_points(model, curve: pd.DataFrame, names, kind: str, label: str, bo
     return rows
 
 
+def _on_curve(curve: pd.DataFrame, names, scales, pt) -> bool:
+    """Whether ``pt`` lies on a computed curve, to within its vertex spacing."""
+    if not len(curve):
+        return False
+    d = np.zeros(len(curve))
+    steps = np.zeros(max(len(curve) - 1, 0))
+    for n, s in zip(names, scales, strict=True):
+        v = curve[n].to_numpy()
+        d = d + ((v - pt[n]) / s) ** 2
+        steps = steps + (np.diff(v) / s) ** 2
+    spacing = float(np.sqrt(steps.max())) if steps.size else 0.0
+    return bool(np.sqrt(d.min()) <= max(spacing, 1e-3))
+
+
 def _distance_to(curves: Sequence[pd.DataFrame], names, scales, pt) -> float:
     best = np.inf
     for c in curves:
@@ -365,7 +380,7 @@ def stability_map(
         eq = cont.equilibria(at, at.equilibrium, a, bounds[a], settings=settings)
         for bp in eq.of_kind("BP") + eq.of_kind("LP"):
             pt = {a: bp.params[a], b: vb}
-            if _distance_to(div, names, scales, pt) < 1e-3:
+            if any(_on_curve(d, names, scales, pt) for d in div):
                 continue
             br = _divergence_curve(model, names, bounds, pt, settings)
             div.append(br.points[[a, b]].rename(columns={}).reset_index(drop=True))
@@ -441,14 +456,20 @@ def limit_cycles(
     hs = hopf_points(model, name, bounds, settings=None)
     branches: list[cont.Branch] = []
     width = bounds[1] - bounds[0]
+    ends = re.compile(rf"Hopf point near {re.escape(name)} = ([-+0-9.eE]+)")
     for h in hs:
         done = False
         for br in branches:
+            # a branch that ended at this Hopf point, by its stop reason ...
+            hit = [float(v) for v in ends.findall(br.stop_reason)]
+            if any(abs(v - h.params[name]) < 1e-3 * width for v in hit):
+                done = True
+                continue
+            # ... or by its points: the parameter at this Hopf point, the amplitude small
             last = br.points[name].to_numpy()
             amp = br.points[[c for c in br.points.columns if c.startswith("max_")]].abs().to_numpy()
-            # a branch that ends at this Hopf point (parameter near it, amplitude back near 0)
             end = np.argmin(np.abs(last - h.params[name]))
-            if abs(last[end] - h.params[name]) < 1e-3 * width and amp[end].max() < 1e-2 * max(
+            if abs(last[end] - h.params[name]) < 1e-3 * width and amp[end].max() < 5e-2 * max(
                 amp.max(), 1e-300
             ):
                 done = True
