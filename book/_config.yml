@@ -33,6 +33,10 @@ latex:
     targetname: shimmylib.tex
 
 sphinx:
+  # the API reference (api/*.md) is generated from the docstrings (NumPy style)
+  extra_extensions:
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
   local_extensions:
     offline_assets: _ext/
     reader_view: _ext/
@@ -57,3 +61,9 @@ sphinx:
     numfig: true
     # figure headings (###) sit directly under a page title in some chapters
     suppress_warnings: ["mystnb.unknown_mime_type", "myst.header"]
+    # API reference: types go into the parameter descriptions, not the signatures
+    autodoc_typehints: "description"
+    autodoc_typehints_description_target: "documented_params"
+    autodoc_member_order: "bysource"
+    napoleon_google_docstring: false
+    napoleon_numpy_docstring: true

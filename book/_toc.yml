@@ -24,8 +24,21 @@ parts:
           - file: ch6/limit-cycle
       - file: conclusions
       - file: scorecard
+  - caption: Your own gear
+    chapters:
+      - file: gear/your-own-gear
   - caption: Appendices
     chapters:
       - file: appendices/magic-formula
       - file: appendices/parameters
       - file: appendices/numerical-bifurcation
+  - caption: Reference
+    chapters:
+      - file: api/index
+        sections:
+          - file: api/parameters
+          - file: api/tyres
+          - file: api/models
+          - file: api/studies
+          - file: api/gear
+          - file: api/continuation

@@ -32,10 +32,24 @@ PARTS = {
         ["conclusions"],
         ["scorecard"],
     ],
+    "Your own gear": [
+        ["gear/your-own-gear"],
+    ],
     "Appendices": [
         ["appendices/magic-formula"],
         ["appendices/parameters"],
         ["appendices/numerical-bifurcation"],
+    ],
+    "Reference": [
+        [
+            "api/index",
+            "api/parameters",
+            "api/tyres",
+            "api/models",
+            "api/studies",
+            "api/gear",
+            "api/continuation",
+        ],
     ],
 }
 

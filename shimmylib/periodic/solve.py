@@ -35,7 +35,8 @@ METHODS: dict[str, str] = {
 class PeriodicProblem:
     """A tyre-only model driven by ``M`` harmonic wheel-centre motions (eq. 3.6).
 
-    ``y_w = A eta sin(omega t + xi)``, ``psi = A sin(omega t)``.
+    ``y_w = A eta sin(omega t + xi)``, ``psi = A sin(omega t)``. The four
+    arrays broadcast to one shape ``(M,)``.
 
     Parameters
     ----------
@@ -53,8 +54,6 @@ class PeriodicProblem:
         Phase leads of the lateral motion (rad).
     params : mapping, optional
         Parameters; default ``model.params``.
-
-    The four arrays broadcast to one shape ``(M,)``.
     """
 
     model: Any
