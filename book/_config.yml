@@ -62,8 +62,9 @@ sphinx:
     # figure headings (###) sit directly under a page title in some chapters
     suppress_warnings: ["mystnb.unknown_mime_type", "myst.header"]
     # API reference: types go into the parameter descriptions, not the signatures
-    autodoc_typehints: "description"
-    autodoc_typehints_description_target: "documented_params"
+    # types are in the NumPy docstrings; annotations in signatures and fields would
+    # spell out numpy.typing aliases (with | runs) and widen the page on a phone
+    autodoc_typehints: "none"
     autodoc_member_order: "bysource"
     napoleon_google_docstring: false
     napoleon_numpy_docstring: true
