@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import pytest
+
 
 def pytest_addoption(parser):
     parser.addoption(
@@ -16,6 +18,18 @@ def pytest_addoption(parser):
         help="folder for the browser check's screenshots and PDF "
         "(default: browser-check/ beside the HTML's _build folder)",
     )
+
+
+@pytest.fixture(scope="session")
+def html_dir(request) -> Path:
+    """The built book given by ``--html-dir`` (checked to hold one)."""
+    d = request.config.getoption("--html-dir")
+    if d is None:
+        raise RuntimeError("give --html-dir: the folder of the built book")
+    d = Path(d)
+    if not (d / "index.html").is_file():
+        raise RuntimeError(f"{d} holds no built book (no index.html)")
+    return d
 
 
 def pytest_generate_tests(metafunc):

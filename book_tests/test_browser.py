@@ -25,17 +25,6 @@ from booktools import browser
 
 
 @pytest.fixture(scope="module")
-def html_dir(request) -> Path:
-    d = request.config.getoption("--html-dir")
-    if d is None:
-        raise RuntimeError("give --html-dir: the folder of the built book")
-    d = Path(d)
-    if not (d / "index.html").is_file():
-        raise RuntimeError(f"{d} holds no built book (no index.html)")
-    return d
-
-
-@pytest.fixture(scope="module")
 def out_dir(request, html_dir) -> Path:
     d = request.config.getoption("--browser-out")
     return Path(d) if d else html_dir.parent.parent / "browser-check"

@@ -1,21 +1,6 @@
 """The built HTML loads nothing from outside (no CDN scripts, styles or fonts)."""
 
-from pathlib import Path
-
-import pytest
-
 from booktools.offline import external_loads_in_tree
-
-
-@pytest.fixture
-def html_dir(request):
-    d = request.config.getoption("--html-dir")
-    if d is None:
-        raise RuntimeError("give --html-dir: the folder of the built book")
-    d = Path(d)
-    if not (d / "index.html").is_file():
-        raise RuntimeError(f"{d} holds no built book (no index.html)")
-    return d
 
 
 def test_no_external_loads(html_dir):

@@ -60,7 +60,7 @@ from .parameters import (
 )
 from .tyres.magic_formula import MF_PARAMETER_NAMES
 from .tyres.tir import TirError, read_tir
-from .units import UNITS
+from .units import UNITS, to_si
 
 __all__ = ["BASES", "STUDY_PARAMETERS", "Gear", "GearError", "gear_dir", "load_gear"]
 
@@ -210,16 +210,20 @@ def _quantity(r: _Reader, table: str, key: str, raw: Any, name: str, ref: Parame
     entry = ref.entry(name)
     dimension = _dimension(entry.table_unit)
     example = f'"{entry.table_value:g} {entry.table_unit}"'
+
+    def no_unit() -> GearError:
+        return r.error(
+            table,
+            key,
+            f"{raw!r} has no unit; {name} is a {dimension}, write "
+            f"e.g. {key} = {example} (units: {_units_of(dimension)})",
+        )
+
     if isinstance(raw, bool):
         raise r.error(table, key, f"{raw!r} is not a value; write e.g. {key} = {example}")
     if isinstance(raw, int | float):
         if dimension != "dimensionless":
-            raise r.error(
-                table,
-                key,
-                f"{raw!r} has no unit; {name} is a {dimension}, write "
-                f"e.g. {key} = {example} (units: {_units_of(dimension)})",
-            )
+            raise no_unit()
         number, unit = float(raw), "-"
     elif isinstance(raw, str):
         parts = raw.strip().split(None, 1)
@@ -232,12 +236,7 @@ def _quantity(r: _Reader, table: str, key: str, raw: Any, name: str, ref: Parame
                 table, key, f"{raw!r} does not start with a number; write e.g. {key} = {example}"
             ) from None
         if len(parts) == 1 and dimension != "dimensionless":
-            raise r.error(
-                table,
-                key,
-                f"{raw!r} has no unit; {name} is a {dimension}, write "
-                f"e.g. {key} = {example} (units: {_units_of(dimension)})",
-            )
+            raise no_unit()
         unit = parts[1].strip() if len(parts) == 2 else "-"
     elif isinstance(raw, dict):
         if set(raw) != {"value", "unit"}:
@@ -273,7 +272,7 @@ def _quantity(r: _Reader, table: str, key: str, raw: Any, name: str, ref: Parame
             f"unit {unit!r} is a {_dimension(unit)}, but {name} is a "
             f"{dimension} (units: {_units_of(dimension)})",
         )
-    value = number * UNITS[unit][0]
+    value = to_si(number, unit)[0]
     try:
         check_value(name, value, entry.kind, entry.description)
     except ParameterError as exc:

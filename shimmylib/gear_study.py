@@ -7,7 +7,7 @@ and around the nominal point:
 * ``map_e_V`` and ``map_e_F_z``: the stability maps in (e, V) and (e, F_z)
   (:func:`shimmylib.stability_map`);
 * ``critical_speed``: the Hopf points of straight running along V at the
-  nominal trail and load (:func:`shimmylib.analysis.bifurcation.hopf_points`),
+  nominal trail and load (:func:`shimmylib.analysis.bifurcation.equilibrium_branch`),
   the lowest being the critical speed;
 * ``margins``: the Hopf and divergence points along each of e, V and F_z
   through the nominal point, the nearest of each as a signed distance;
@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .analysis.bifurcation import cycle_table, equilibrium_branch, hopf_points
+from .analysis.bifurcation import cycle_table, equilibrium_branch
 from .analysis.studies import limit_cycles, modes, stability_map
 from .continuation import Branch, ContinuationError, IncompleteBranchWarning
 from .gear import STUDY_PARAMETERS, Gear
@@ -155,9 +155,11 @@ class GearStudy:
 
 # ----------------------------------------------------------------------------- the parts
 def _critical_speed(model, gear: Gear) -> dict[str, Any]:
+    # the model sits at the nominal point: straight running along V at the nominal trail
     e0 = gear.nominal["e"]
     bounds = gear.ranges["V"]
-    hs = hopf_points(model.replace(e=e0), "V", bounds)
+    br = equilibrium_branch(model, "V", bounds)
+    hs = sorted(br.of_kind("H"), key=lambda s: s.params["V"])
     if not hs:
         lo, hi = bounds
         lam = np.linalg.eigvals(model.jac(model.equilibrium, {**model.params, "V": lo}))
@@ -172,17 +174,21 @@ def _critical_speed(model, gear: Gear) -> dict[str, Any]:
         "omega": float(h.data.get("omega", np.nan)),
         "l1": float(h.data.get("l1", np.nan)),
         "all": [s.params["V"] for s in hs],
+        "branch": br,
     }
 
 
-def _margins(model, gear: Gear) -> dict[str, Any]:
-    """Hopf and divergence points along each study parameter through the nominal point."""
+def _margins(model, gear: Gear, known: dict[str, Branch]) -> dict[str, Any]:
+    """Hopf and divergence points along each study parameter through the nominal point.
+
+    ``known`` holds branches of straight running already computed (by name), reused.
+    """
     nominal = gear.nominal
     rows, points = [], []
     for name in STUDY_PARAMETERS:
         if name not in model.params:
             continue
-        br = equilibrium_branch(model, name, gear.ranges[name])
+        br = known.get(name) or equilibrium_branch(model, name, gear.ranges[name])
         row = {"parameter": name, "nominal": nominal[name]}
         for kind, kinds in (("hopf", ("H",)), ("divergence", ("BP", "LP"))):
             found = sorted(s.params[name] for k in kinds for s in br.of_kind(k))
@@ -267,10 +273,7 @@ def _bistable_ranges(model, branch: Branch, hopf_e: Sequence[float]) -> list[dic
 def _limit_cycles(model, gear: Gear, hopf_e: Sequence[float], **options) -> dict[str, Any]:
     branches = limit_cycles(model, "e", gear.ranges["e"], **options)
     tables, folds, bistable = [], [], []
-    same = _same_branches(branches, gear.ranges["e"])
     for k, br in enumerate(branches):
-        if k in same:  # drawn and tabulated once
-            continue
         t = cycle_table(br, ("psi",), "e")
         t.insert(0, "branch", k)
         tables.append(t)
@@ -293,30 +296,7 @@ def _limit_cycles(model, gear: Gear, hopf_e: Sequence[float], **options) -> dict
         "folds": pd.DataFrame(folds, columns=["branch", "e", "psi_deg", "frequency_hz"]),
         "bistable": pd.DataFrame(bistable, columns=["branch", "e_from", "from", "e_to", "to"]),
         "incomplete": [(k, br.stop_reason) for k, br in enumerate(branches) if not br.complete],
-        "same_as": same,
     }
-
-
-def _same_branches(branches: Sequence[Branch], bounds: tuple[float, float]) -> dict[int, int]:
-    """Branches that retrace an earlier one: a closed branch from Hopf point to Hopf point.
-
-    ``{k: j}`` when branch ``k`` starts where the complete branch ``j`` ended
-    and ends where ``j`` started (to 1e-3 of the range: a branch stops "at" a
-    Hopf point when its amplitude is nearly zero), i.e. it is ``j`` traversed
-    the other way.
-    """
-    tol = 1e-3 * (bounds[1] - bounds[0])
-    out: dict[int, int] = {}
-    for k, bk in enumerate(branches):
-        ek = bk.points["e"].to_numpy()
-        for j in range(k):
-            ej = branches[j].points["e"].to_numpy()
-            if j in out or not (branches[j].complete and bk.complete) or not len(ek) * len(ej):
-                continue
-            if abs(ek[0] - ej[-1]) < tol and abs(ek[-1] - ej[0]) < tol:
-                out[k] = j
-                break
-    return out
 
 
 # ----------------------------------------------------------------------------- the study
@@ -361,12 +341,13 @@ def study(
         DataFrame (:func:`shimmylib.modes`); ``map_e_V``, ``map_e_F_z`` a
         :class:`~shimmylib.StabilityMap`; ``critical_speed`` a dict (``V``,
         ``omega``, ``l1`` of the lowest Hopf point along V, ``all`` Hopf
-        speeds); ``margins`` a dict (``table`` of nearest Hopf and divergence
-        points and signed margins per parameter, ``points`` of every one,
-        ``stable`` at the nominal point); ``limit_cycles`` a dict
+        speeds, ``branch`` of straight running along V); ``margins`` a dict
+        (``table`` of nearest Hopf and divergence points and signed margins
+        per parameter, ``points`` of every one, ``stable`` at the nominal
+        point); ``limit_cycles`` a dict
         (``branches``, ``table`` of amplitude and frequency, ``folds``,
-        ``bistable`` ranges, ``incomplete`` branches, ``same_as``: branches that
-        retrace an earlier one, left out of the tables).
+        ``bistable`` ranges, ``incomplete`` branches; a closed branch between
+        two Hopf points appears once, see :func:`shimmylib.limit_cycles`).
     """
     models = tuple(gear.tyre_models if tyre_models is None else tyre_models)
     wanted = set(PARTS if parts is None else parts) | {"model"}
@@ -456,8 +437,9 @@ def _study_model(
         lambda: stability_map(model, ("e", *bounds["e"]), ("F_z", *bounds["F_z"]), grid=grid),
         needs("e", "F_z"),
     )
-    run("critical_speed", lambda: _critical_speed(model, gear), needs("e", "V"))
-    margins = run("margins", lambda: _margins(model, gear), no_model)
+    speed = run("critical_speed", lambda: _critical_speed(model, gear), needs("e", "V"))
+    known = {"V": speed.result["branch"]} if speed.status == "ok" else {}
+    margins = run("margins", lambda: _margins(model, gear, known), no_model)
     linear = tm in TYRES and TYRES[tm].family == "string"
     skip = needs("e") or (
         f"{tm} is a linear (string) tyre model: its Hopf points start no limit cycles of "

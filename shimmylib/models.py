@@ -16,6 +16,7 @@ through both.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from typing import Protocol, runtime_checkable
 
@@ -172,13 +173,27 @@ _POSITIVE = {
 _MODEL_RULES = {"stiffness": "nonnegative", "damping": "any"}
 
 
+#: derived masses that must stay positive: (names, expression, reason)
+_RIM_CHECKS = (
+    (("m_w", "m_c"), "m_w - m_c", "the rim mass m_w - m_c"),
+    (("m_w", "m_b", "m_c"), "m_w - m_b - m_c", "the rim mass of the rigid ring"),
+    (("I_wz", "I_bz", "I_cz"), "I_wz - I_bz - I_cz", "the rim yaw inertia of the ring"),
+)
+
+
+@functools.cache
+def _reference():
+    """The thesis baseline, read once: its names and kinds (never its values as defaults)."""
+    return load_parameters()
+
+
 class _Numeric:
     """Shared numerics of the generated models: parameter vector, MF chain rule."""
 
     def __init__(self, mod, params: Mapping[str, float] | None):
         self._mod = mod
         self.param_names: list[str] = list(mod.PARAMS)
-        ref = load_parameters()
+        ref = _reference()
         if params is not None and not isinstance(params, Mapping):
             raise ParameterError(
                 f"params must be a mapping name -> value (a ParameterSet or a dict), "
@@ -192,6 +207,7 @@ class _Numeric:
         if missing:
             raise ParameterError(f"parameters missing for model {mod.NAME}: {', '.join(missing)}")
         self._index = {n: i for i, n in enumerate(self.param_names)}
+        self._admitted: np.ndarray | None = None  # the last vector that passed validate
         self.nq, self.nz, self.ns = mod.NQ, mod.NZ, mod.NS
         # the physical rule of every parameter, by its kind in data/ (see KIND_RULES)
         kinds = [ref.entry(n).kind if n in ref else "coefficient" for n in self.param_names]
@@ -233,7 +249,12 @@ class _Numeric:
         except (TypeError, ValueError):
             bad = next(n for n in self.param_names if not _is_number(p[n]))
             raise ParameterError(f"{bad} = {p[bad]!r} is not a number") from None
-        self.validate(P)
+        # every evaluation validates its parameters; continuation asks with the same
+        # values thousands of times, so the last admitted vector is not checked again
+        last = self._admitted
+        if last is None or last.shape != P.shape or not np.array_equal(last, P):
+            self.validate(P)
+            self._admitted = P.copy()
         return P
 
     def _kind_ok(self, P: np.ndarray) -> np.ndarray:
@@ -249,9 +270,10 @@ class _Numeric:
     def admissible(self, P: np.ndarray) -> np.ndarray:
         """Which columns of a parameter batch ``P`` (n_params, m) pass the cheap checks.
 
-        The positivity of the entries of ``_POSITIVE``, the rim masses and the
-        range of zeta_s, vectorised; the structure check of :meth:`validate`
-        (positive definite linearised structure) is left out.
+        Every value finite and within the rule of its kind (zeta_s in [0, 1),
+        masses positive, ...), the entries of ``_POSITIVE`` and the rim masses,
+        vectorised; the structure check of :meth:`validate` (positive definite
+        linearised structure) is left out.
         """
         P = np.asarray(P, dtype=float)
         ix = self._index
@@ -259,12 +281,18 @@ class _Numeric:
         for name in _POSITIVE:
             if name in ix:
                 ok &= P[ix[name]] > 0
-        for names in (("m_w", "m_c"), ("m_w", "m_b", "m_c"), ("I_wz", "I_bz", "I_cz")):
-            if all(n in ix for n in names) and (self._mod.TYRE == "mctr" or len(names) == 2):
-                ok &= P[ix[names[0]]] - sum(P[ix[n]] for n in names[1:]) > 0
-        if "zeta_s" in ix:
-            ok &= (P[ix["zeta_s"]] >= 0) & (P[ix["zeta_s"]] < 1)
+        for names, _, _ in self._rim_checks():
+            ok &= P[ix[names[0]]] - sum(P[ix[n]] for n in names[1:]) > 0
         return ok
+
+    def _rim_checks(self):
+        """The derived rim masses and inertia this model has: (names, expression, reason)."""
+        ix = self._index
+        return [
+            (names, expr, why)
+            for names, expr, why in _RIM_CHECKS
+            if all(n in ix for n in names) and (self._mod.TYRE == "mctr" or len(names) == 2)
+        ]
 
     def validate(self, P: np.ndarray) -> None:
         ix = self._index
@@ -274,16 +302,10 @@ class _Numeric:
         for name, why in _POSITIVE.items():
             if name in ix and not P[ix[name]] > 0:
                 raise ParameterError(f"{name} = {P[ix[name]]:g}: {why}")
-        checks = [
-            (("m_w", "m_c"), "m_w - m_c", "the rim mass m_w - m_c must be positive"),
-            (("m_w", "m_b", "m_c"), "m_w - m_b - m_c", "the rim mass of the rigid ring"),
-            (("I_wz", "I_bz", "I_cz"), "I_wz - I_bz - I_cz", "the rim yaw inertia of the ring"),
-        ]
-        for names, expr, why in checks:
-            if all(n in ix for n in names) and (self._mod.TYRE == "mctr" or len(names) == 2):
-                v = P[ix[names[0]]] - sum(P[ix[n]] for n in names[1:])
-                if not v > 0:
-                    raise ParameterError(f"{expr} = {v:g}: {why} must be positive")
+        for names, expr, why in self._rim_checks():
+            v = P[ix[names[0]]] - sum(P[ix[n]] for n in names[1:])
+            if not v > 0:
+                raise ParameterError(f"{expr} = {v:g}: {why} must be positive")
         if "zeta_s" in ix:
             z = P[ix["zeta_s"]]
             if not 0 <= z < 1:

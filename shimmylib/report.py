@@ -314,8 +314,6 @@ def _cycles_figure(result: GearStudy, tm: str) -> Figure:
                 label="straight running",
             )
     for k, br in enumerate(res["branches"]):
-        if k in res["same_as"]:
-            continue
         color = f"C{k}" if br.complete else "tab:red"
         label = f"branch {k}" + ("" if br.complete else " (incomplete)")
         plot_branch(br, "e", amplitude_of="psi", ax=ax1, yscale=_DEG, color=color, label=label)
@@ -491,12 +489,6 @@ def _model_section(result: GearStudy, tm: str, tables: dict, images: dict) -> st
         lc = ms["limit_cycles"].result
         parts = [_img(images[(tm, "cycles")], f"{tm} limit cycles")]
         for k, br in enumerate(lc["branches"]):
-            if k in lc["same_as"]:
-                parts.append(
-                    f"<p>Branch {k}: branch {lc['same_as'][k]} traversed the other "
-                    "way (from its far Hopf point); not drawn or tabulated again.</p>"
-                )
-                continue
             cls = "ok" if br.complete else "incomplete"
             parts.append(
                 f"<p>Branch {k} ({len(br.points)} points): "

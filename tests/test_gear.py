@@ -17,6 +17,7 @@ import pandas as pd
 import pytest
 
 import shimmylib as sl
+from booktools.offline import external_loads
 from shimmylib import cli, gear_study
 from shimmylib.analysis.bifurcation import hopf_points
 from shimmylib.continuation import ContinuationError
@@ -167,6 +168,7 @@ def test_the_shipped_gears_load_and_validate():
 
 # ----------------------------------------------------------------------------- the report
 def _html_is_self_contained(page: str) -> None:
+    assert external_loads(page) == []  # the book's offline check
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:|//|file:)""", page, re.I)
     assert not re.search(r"<\s*(link|script|iframe|object|embed)\b", page, re.I)
     assert "url(" not in page and "@import" not in page

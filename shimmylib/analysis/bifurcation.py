@@ -165,12 +165,13 @@ def cycle_table(
     return out
 
 
-def _near(curve: cont.Branch, pt: Mapping[str, float], names, scales) -> bool:
-    df = curve.points
+def _near(df: pd.DataFrame, pt: Mapping[str, float], names, scales) -> bool:
+    """Whether ``pt`` lies on the polyline of a curve's points, within its vertex spacing."""
+    if not len(df):
+        return False
     d = np.zeros(len(df))
     for n, s in zip(names, scales, strict=True):
         d = d + ((df[n].to_numpy() - pt[n]) / s) ** 2
-    # distance to the polyline's vertices, with the typical vertex spacing as tolerance
     if len(df) < 2:
         return bool(np.sqrt(d.min()) < 1e-3)
     steps = np.zeros(len(df) - 1)
@@ -179,12 +180,25 @@ def _near(curve: cont.Branch, pt: Mapping[str, float], names, scales) -> bool:
     return bool(np.sqrt(d.min()) <= max(np.sqrt(steps.max()), 1e-3))
 
 
+def _distance(curves, pt: Mapping[str, float], names, scales) -> float:
+    """Scaled distance from ``pt`` to the nearest point of any curve (DataFrames of points)."""
+    best = np.inf
+    for df in curves:
+        d = np.zeros(len(df))
+        for n, s in zip(names, scales, strict=True):
+            d = d + ((df[n].to_numpy() - pt[n]) / s) ** 2
+        if len(df):
+            best = min(best, float(np.sqrt(d.min())))
+    return best
+
+
 def hopf_curves(
     model: TrailingWheel,
     names: tuple[str, str],
     bounds: Mapping[str, tuple[float, float]],
     seeds: Sequence[float] | None = None,
     grid: tuple[Sequence[float], Sequence[float]] | None = None,
+    max_real: np.ndarray | None = None,
     **options,
 ) -> list[cont.Branch]:
     """All Hopf curves of straight running in two parameters.
@@ -208,6 +222,8 @@ def hopf_curves(
         stability along ``names[0]`` on this grid (:func:`stability_grid`) that
         no computed curve passes near is swept as a further seed, so isolated
         unstable islands are not missed.
+    max_real : ndarray, optional
+        :func:`stability_grid` on ``grid``, when the caller has it already.
     **options
         Passed to :func:`shimmylib.continuation.hopf_curve`.
 
@@ -227,14 +243,14 @@ def hopf_curves(
     if grid is not None:
         g0 = np.asarray(grid[0], dtype=float)
         g1 = np.asarray(grid[1], dtype=float)
-        G = stability_grid(model, names, (g0, g1))
+        G = stability_grid(model, names, (g0, g1)) if max_real is None else max_real
     tried: set[int] = set()
     rounds = 0
     while todo:
         v = todo.pop(0)
         hs = hopf_points(model.replace(**{b: float(v)}), a, bounds[a])
         for h in hs:
-            if any(_near(c, h.params, names, scales) for c in curves):
+            if any(_near(c.points, h.params, names, scales) for c in curves):
                 continue
             options.setdefault("ds_max", 0.05)
             curves.append(cont.hopf_curve(model, h, names, bounds, **options))
@@ -246,20 +262,12 @@ def hopf_curves(
                     continue
                 row = np.sign(np.nan_to_num(G[j], nan=-1.0))
                 pts = [{a: 0.5 * (g0[i] + g0[i + 1]), b: vb} for i in np.nonzero(np.diff(row))[0]]
-                if any(min((_distance(c, q, names, scales) for c in curves), default=np.inf) > tol
-                       for q in pts):  # fmt: skip
+                done = [c.points for c in curves]
+                if any(_distance(done, q, names, scales) > tol for q in pts):
                     tried.add(j)
                     todo.append(float(vb))
                     break
     return curves
-
-
-def _distance(curve: cont.Branch, pt: Mapping[str, float], names, scales) -> float:
-    df = curve.points
-    d = np.zeros(len(df))
-    for n, s in zip(names, scales, strict=True):
-        d = d + ((df[n].to_numpy() - pt[n]) / s) ** 2
-    return float(np.sqrt(d.min())) if len(df) else np.inf
 
 
 def stability_grid(

@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -192,7 +193,19 @@ def simulate(
         if events or u is not None:
             raise ValueError("a batch of initial states takes no events and no input u")
         return _simulate_batch(
-            model, x0, t_span, params, method, t_eval, rtol, atol, max_step, blowup, check, watch
+            model,
+            x0,
+            t_span,
+            params,
+            method,
+            t_eval,
+            rtol,
+            atol,
+            max_step,
+            blowup,
+            check,
+            watch,
+            time_limit,
         )
     if x0.shape != (len(states),):
         raise ValueError(
@@ -205,51 +218,11 @@ def simulate(
         raise ValueError("a tyre-only model needs the wheel-centre motion u(t)")
     fun, jac = model.ivp_functions(p, u)
 
-    names: list[str] = []
-    ev_list = []
-    for name, spec in (events or {}).items():
-        fn, terminal, direction = (spec, False, 0.0) if callable(spec) else spec
-        names.append(name)
-        ev_list.append(_event(fn, name, terminal, direction))
-    blow = _event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0)
-    ev_list.append(blow)
-    if watch is not None:
-        ev_list.append(watch)
-    kwargs = {"jac": jac} if method in STIFF_METHODS else {}
-    with np.errstate(all="ignore"):
-        sol = solve_ivp(
-            fun, t_span, x0, method=method, t_eval=t_eval, events=ev_list, rtol=rtol,
-            atol=atol, max_step=max_step, dense_output=dense_output, **kwargs,
-        )  # fmt: skip
-    t_reached = float(sol.t[-1]) if sol.t.size else float(t_span[0])
-    events_out = {n: np.asarray(sol.t_events[i]) for i, n in enumerate(names)}
-    i_blow = len(names)
-    blew = len(sol.t_events[i_blow]) > 0
-    timed_out = watch is not None and len(sol.t_events[-1]) > 0
-    finite = bool(np.all(np.isfinite(sol.y)))
-    user_stop = sol.status == 1 and not blew and not timed_out
-    completed = sol.status == 0 and finite
-    if timed_out:
-        message = (
-            f"stopped at the wall-time limit of {time_limit:g} s at t = {t_reached:.6g} s "
-            f"(of {t_span[1]:g} s)"
-        )
-    elif blew:
-        message = (
-            f"the run blew up: a state exceeded {blowup:g} at t = {sol.t_events[i_blow][0]:.6g} s "
-            f"(of {t_span[1]:g} s)"
-        )
-    elif not finite:
-        message = f"the states became non-finite near t = {t_reached:.6g} s (of {t_span[1]:g} s)"
-    elif sol.status == -1:
-        message = f"the solver failed at t = {t_reached:.6g} s (of {t_span[1]:g} s): {sol.message}"
-    elif user_stop:
-        stop = [n for i, n in enumerate(names) if len(sol.t_events[i])]
-        message = f"stopped by event {', '.join(stop)} at t = {t_reached:.6g} s"
-    else:
-        message = f"reached t = {t_reached:.6g} s"
-    if check and not completed and not user_stop and not timed_out:
-        raise SimulationError(message)
+    out = _solve(fun, jac, x0, t_span, method, t_eval, events, rtol, atol, max_step, blowup,
+                 dense_output, watch, time_limit)  # fmt: skip
+    if check and out.failed:
+        raise SimulationError(out.message)
+    sol = out.sol
     ok = np.all(np.isfinite(sol.y), axis=0)
     t, x = sol.t[ok], sol.y[:, ok]
     outputs: dict[str, np.ndarray] = {}
@@ -260,10 +233,69 @@ def simulate(
         else:
             outputs = model.outputs(x, p)
     return SimulationResult(
-        t=t, x=x, states=states, outputs=outputs, events=events_out,
-        completed=completed, t_reached=t_reached, message=message,
+        t=t, x=x, states=states, outputs=outputs, events=out.events,
+        completed=out.completed, t_reached=out.t_reached, message=out.message,
         sol=sol.sol if dense_output else None,
     )  # fmt: skip
+
+
+@dataclass
+class _Outcome:
+    sol: Any
+    events: dict[str, np.ndarray]
+    completed: bool
+    failed: bool  # stopped short for a reason other than a terminal event or the time limit
+    t_reached: float
+    message: str
+
+
+def _solve(fun, jac, x0, t_span, method, t_eval, events, rtol, atol, max_step, blowup,
+           dense_output, watch, time_limit) -> _Outcome:  # fmt: skip
+    """solve_ivp with the named events, the blow-up stop and the watch; what happened, in words."""
+    names: list[str] = []
+    ev_list = []
+    for name, spec in (events or {}).items():
+        fn, terminal, direction = (spec, False, 0.0) if callable(spec) else spec
+        names.append(name)
+        ev_list.append(_event(fn, name, terminal, direction))
+    ev_list.append(_event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0))
+    if watch is not None:
+        ev_list.append(watch)
+    kwargs = {"jac": jac} if method in STIFF_METHODS else {}
+    with np.errstate(all="ignore"):
+        sol = solve_ivp(
+            fun, t_span, x0, method=method, t_eval=t_eval, events=ev_list, rtol=rtol,
+            atol=atol, max_step=max_step, dense_output=dense_output, **kwargs,
+        )  # fmt: skip
+    t_reached = float(sol.t[-1]) if sol.t.size else float(t_span[0])
+    i_blow = len(names)
+    blew = len(sol.t_events[i_blow]) > 0
+    timed_out = watch is not None and len(sol.t_events[-1]) > 0 and time_limit is not None
+    finite = bool(np.all(np.isfinite(sol.y)))
+    user_stop = sol.status == 1 and not blew and not timed_out
+    completed = sol.status == 0 and finite
+    of = f"(of {t_span[1]:g} s)"
+    if timed_out:
+        message = (
+            f"stopped at the wall-time limit of {time_limit:g} s at t = {t_reached:.6g} s {of}"
+        )
+    elif blew:
+        message = (
+            f"the run blew up: a state exceeded {blowup:g} at t = {sol.t_events[i_blow][0]:.6g} s "
+            f"{of}"
+        )
+    elif not finite:
+        message = f"the states became non-finite near t = {t_reached:.6g} s {of}"
+    elif sol.status == -1:
+        message = f"the solver failed at t = {t_reached:.6g} s {of}: {sol.message}"
+    elif user_stop:
+        stop = [n for i, n in enumerate(names) if len(sol.t_events[i])]
+        message = f"stopped by event {', '.join(stop)} at t = {t_reached:.6g} s"
+    else:
+        message = f"reached t = {t_reached:.6g} s"
+    events_out = {n: np.asarray(sol.t_events[i]) for i, n in enumerate(names)}
+    failed = not completed and not user_stop and not timed_out
+    return _Outcome(sol, events_out, completed, failed, t_reached, message)
 
 
 def _watch(progress, time_limit, t_end):
@@ -298,7 +330,7 @@ def _watch(progress, time_limit, t_end):
 
 
 def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_step, blowup,
-                    check, watch=None) -> list[SimulationResult]:  # fmt: skip
+                    check, watch=None, time_limit=None) -> list[SimulationResult]:  # fmt: skip
     """k runs of an autonomous model as one system with a block-diagonal Jacobian."""
     n, k = X0.shape
     p = dict(model.params) if params is None else dict(model.params, **dict(params))
@@ -314,28 +346,11 @@ def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_s
             out[j * n : (j + 1) * n, j * n : (j + 1) * n] = J[j]
         return out
 
-    blow = _event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0)
-    evs = [blow] if watch is None else [blow, watch]
-    kwargs = {"jac": jac} if method in STIFF_METHODS else {}
-    with np.errstate(all="ignore"):
-        sol = solve_ivp(
-            rhs, t_span, X0.ravel(order="F"), method=method, events=evs, rtol=rtol,
-            atol=atol, max_step=max_step, dense_output=True, **kwargs,
-        )  # fmt: skip
-    t_reached = float(sol.t[-1])
-    finite = bool(np.all(np.isfinite(sol.y)))
-    completed = sol.status == 0 and finite
-    timed_out = watch is not None and len(sol.t_events[1]) > 0
-    if timed_out:
-        message = f"stopped at the wall-time limit at t = {t_reached:.6g} s (of {t_span[1]:g} s)"
-    elif len(sol.t_events[0]):
-        message = f"a run blew up: a state exceeded {blowup:g} at t = {sol.t_events[0][0]:.6g} s"
-    elif not completed:
-        message = f"the solver failed at t = {t_reached:.6g} s (of {t_span[1]:g} s): {sol.message}"
-    else:
-        message = f"reached t = {t_reached:.6g} s"
-    if check and not completed and not timed_out:
-        raise SimulationError(message)
+    out = _solve(rhs, jac, X0.ravel(order="F"), t_span, method, None, None, rtol, atol,
+                 max_step, blowup, True, watch, time_limit)  # fmt: skip
+    if check and out.failed:
+        raise SimulationError(out.message)
+    sol, t_reached, completed, message = out.sol, out.t_reached, out.completed, out.message
     t = np.asarray(t_eval, dtype=float) if t_eval is not None else sol.t
     t = t[(t >= t_span[0]) & (t <= t_reached)]
     Y = sol.sol(t)

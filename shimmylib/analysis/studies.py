@@ -18,16 +18,16 @@ Nothing here knows the thesis: ranges, loads and speeds are the caller's.
 
 from __future__ import annotations
 
-import re
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
+import scipy.linalg
 
 from .. import continuation as cont
-from ..analysis.bifurcation import hopf_curves, stability_grid
+from .bifurcation import _distance, _near, hopf_curves, stability_grid
 from .modes import COORDINATE_NAMES, kinetic_energy_shares
 
 __all__ = [
@@ -109,12 +109,10 @@ def modes(model, p: Mapping[str, float] | None = None) -> pd.DataFrame:
 
 # ----------------------------------------------------------------------------- turning points
 def _critical_eigen(J: np.ndarray, near: complex):
-    """The eigenvalue nearest ``near`` with its right and left eigenvectors."""
-    lam, V = np.linalg.eig(J)
+    """The eigenvalue nearest ``near``, its right and left eigenvectors (``w^H J = lam w^H``)."""
+    lam, W, V = scipy.linalg.eig(J, left=True, right=True)
     k = int(np.argmin(np.abs(lam - near)))
-    lamT, W = np.linalg.eig(J.T)
-    kk = int(np.argmin(np.abs(lamT - lam[k])))
-    return lam[k], V[:, k], W[:, kk]
+    return lam[k], V[:, k], W[:, k]
 
 
 def turning_point(
@@ -136,7 +134,7 @@ def turning_point(
     curve's tangent is along ``a``, i.e. where ``dg/da = 0`` (and ``a`` is
     extremal where ``dg/db = 0``). The pair ``(g, dg/da)`` is solved by
     Newton's method; ``dg/da`` is the eigenvalue derivative
-    ``Re(w^T J_a v / w^T v)`` (``w^T J = lambda w^T``) with ``J_a`` by
+    ``Re(w^H J_a v / w^H v)`` (``w^H J = lambda w^H``) with ``J_a`` by
     central differences of the exact Jacobian, so the point is located to
     the accuracy of that derivative (about 1e-9 relative), not to the
     spacing of the curve's stored points.
@@ -184,7 +182,7 @@ def turning_point(
         pp[other] += h
         pm[other] -= h
         Jd = (model.jac(x0, pp) - model.jac(x0, pm)) / (2 * h)
-        dlam = (w @ Jd @ v) / (w @ v)  # w from eig(J^T): w^T J = lambda w^T
+        dlam = (w.conj() @ Jd @ v) / (w.conj() @ v)
         return lam, np.array([lam.real, dlam.real * scale[names.index(other)]])
 
     lam, F = parts(z)
@@ -295,31 +293,6 @@ def _turning_points(model, curve: pd.DataFrame, names, kind: str, label: str, bo
     return rows
 
 
-def _on_curve(curve: pd.DataFrame, names, scales, pt) -> bool:
-    """Whether ``pt`` lies on a computed curve, to within its vertex spacing."""
-    if not len(curve):
-        return False
-    d = np.zeros(len(curve))
-    steps = np.zeros(max(len(curve) - 1, 0))
-    for n, s in zip(names, scales, strict=True):
-        v = curve[n].to_numpy()
-        d = d + ((v - pt[n]) / s) ** 2
-        steps = steps + (np.diff(v) / s) ** 2
-    spacing = float(np.sqrt(steps.max())) if steps.size else 0.0
-    return bool(np.sqrt(d.min()) <= max(spacing, 1e-3))
-
-
-def _distance_to(curves: Sequence[pd.DataFrame], names, scales, pt) -> float:
-    best = np.inf
-    for c in curves:
-        d = np.zeros(len(c))
-        for n, s in zip(names, scales, strict=True):
-            d = d + ((c[n].to_numpy() - pt[n]) / s) ** 2
-        if len(c):
-            best = min(best, float(np.sqrt(d.min())))
-    return best
-
-
 def stability_map(
     model,
     x: tuple[str, float, float],
@@ -369,7 +342,7 @@ def stability_map(
     G = stability_grid(model, names, (ga, gb))
     if settings is not None:
         options["settings"] = settings
-    hopf = hopf_curves(model, names, bounds, grid=(ga, gb), **options)
+    hopf = hopf_curves(model, names, bounds, grid=(ga, gb), max_real=G, **options)
     # divergence: branch points of the equilibrium along a at a few values of b
     base = dict(model.params)
     div: list[pd.DataFrame] = []
@@ -380,10 +353,10 @@ def stability_map(
         eq = cont.equilibria(at, at.equilibrium, a, bounds[a], settings=settings)
         for bp in eq.of_kind("BP") + eq.of_kind("LP"):
             pt = {a: bp.params[a], b: vb}
-            if any(_on_curve(d, names, scales, pt) for d in div):
+            if any(_near(d, pt, names, scales) for d in div):
                 continue
             br = _divergence_curve(model, names, bounds, pt, settings)
-            div.append(br.points[[a, b]].rename(columns={}).reset_index(drop=True))
+            div.append(br.points[[a, b]].reset_index(drop=True))
     rows: list[dict] = []
     for i, h in enumerate(hopf):
         for s in h.special:
@@ -402,7 +375,7 @@ def stability_map(
         for i in range(len(ga) - 1):
             if np.isfinite(row[i]) and np.isfinite(row[i + 1]) and (row[i] > 0) != (row[i + 1] > 0):
                 pt = {a: 0.5 * (ga[i] + ga[i + 1]), b: vb}
-                d = _distance_to(curves, names, scales, pt)
+                d = _distance(curves, pt, names, scales)
                 if d > tol:
                     bad.append({a: pt[a], b: vb, "distance": d})
     unexplained = pd.DataFrame(bad, columns=[a, b, "distance"])
@@ -456,24 +429,13 @@ def limit_cycles(
     hs = hopf_points(model, name, bounds, settings=None)
     branches: list[cont.Branch] = []
     width = bounds[1] - bounds[0]
-    ends = re.compile(rf"Hopf point near {re.escape(name)} = ([-+0-9.eE]+)")
     for h in hs:
-        done = False
-        for br in branches:
-            # a branch that ended at this Hopf point, by its stop reason ...
-            hit = [float(v) for v in ends.findall(br.stop_reason)]
-            if any(abs(v - h.params[name]) < 1e-3 * width for v in hit):
-                done = True
-                continue
-            # ... or by its points: the parameter at this Hopf point, the amplitude small
-            last = br.points[name].to_numpy()
-            amp = br.points[[c for c in br.points.columns if c.startswith("max_")]].abs().to_numpy()
-            end = np.argmin(np.abs(last - h.params[name]))
-            if abs(last[end] - h.params[name]) < 1e-3 * width and amp[end].max() < 5e-2 * max(
-                amp.max(), 1e-300
-            ):
-                done = True
-        if done:
+        # the far end of a closed branch already computed from another Hopf point
+        if any(
+            abs(end[name] - h.params[name]) < 1e-3 * width
+            for br in branches
+            for end in br.hopf_ends
+        ):
             continue
         br = cont.cycles(model, h, name, bounds, settings=settings, **options)
         _mark_incomplete(br, h, hs, name)

@@ -418,6 +418,8 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
                 continue
             recs.append(rec)
         recs.append(b)
+        if opts.progress is not None:  # every accepted point, the last one too
+            opts.progress(len(recs), opts.max_points, prob.describe(b.y))
         if stop is not None:
             return recs, stop
         # Closed curve: the last chord passes next to the start point.
@@ -431,8 +433,6 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
                 if np.sqrt(e @ (w * e)) < 0.1 * abs(ds) and travelled > 4 * abs(ds):
                     return recs, "closed on itself (a closed curve)"
         b.extra["ds"] = ds
-        if opts.progress is not None:
-            opts.progress(len(recs), opts.max_points, prob.describe(b.y))
         b2 = prob.after_accept(b, len(recs))
         # Same discretisation: this factorisation serves the next chord iterations.
         a_fac = fac if (b2 is b and hit is None) else None

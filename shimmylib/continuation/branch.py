@@ -104,6 +104,10 @@ class Branch:
     system : ODE or None
         The system the branch was computed for (None for a branch made by hand);
         each of its special points carries the same ``system``.
+    hopf_ends : list of dict
+        Cycle branches: the parameter values of each Hopf point the branch ran
+        into (its amplitude back at zero), one per direction that did; empty
+        otherwise.
     """
 
     def __init__(
@@ -130,6 +134,7 @@ class Branch:
         self._orbits = orbits or []
         self.states = list(states or [])
         self.system = system
+        self.hopf_ends: list[dict[str, float]] = []
 
     def __len__(self) -> int:
         return len(self.points)

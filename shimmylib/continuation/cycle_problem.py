@@ -167,6 +167,8 @@ class CycleProblem(Problem):
         self.ref_du = None
         self._jcache = None
         self.max_period = np.inf
+        # parameters of the Hopf point the branch ran into, when it did (see stop)
+        self.hopf_end: dict[str, float] | None = None
 
     # ------------------------------------------------------------ layout
     def _set_weights(self) -> None:
@@ -441,7 +443,8 @@ class CycleProblem(Problem):
             for i in range(self.npar):
                 coef = np.polyfit(amps, [z[i] for z in ss], len(amps) - 1)
                 vals.append(self.pm.value(i, np.polyval(coef, 0.0)))
-            ps = ", ".join(f"{k} = {v:.8g}" for k, v in zip(self.pm.names, vals, strict=True))
+            self.hopf_end = dict(zip(self.pm.names, vals, strict=True))
+            ps = ", ".join(f"{k} = {v:.8g}" for k, v in self.hopf_end.items())
             return f"reached zero amplitude: the branch ends at a Hopf point near {ps}"
         return None
 

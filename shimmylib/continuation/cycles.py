@@ -25,9 +25,10 @@ from .settings import CYCLES, ContinuationSettings, resolve
 __all__ = ["cycles", "CycleProblem"]
 
 
-def _limit(prob: CycleProblem, max_period: float | None) -> CycleProblem:
+def _limit(prob: CycleProblem, max_period: float | None, made: list) -> CycleProblem:
     if max_period is not None:
         prob.max_period = float(max_period)
+    made.append(prob)  # every problem of the run, for the Hopf points the branch ends at
     return prob
 
 
@@ -122,6 +123,7 @@ def cycles(
     ups = check_user_points(user_points, [name])
     pm = Params(sys, base, [name], bnds)
     tau0 = np.linspace(0.0, 1.0, ntst + 1)
+    made: list[CycleProblem] = []
 
     if isinstance(start, SpecialPoint) and start.kind == "H":
         x = sys.check_state(start.x, "the Hopf point's x")
@@ -136,7 +138,9 @@ def cycles(
         T0 = 2 * np.pi / omega
 
         def make() -> CycleProblem:
-            return _limit(CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt, True), max_period)
+            return _limit(
+                CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt, True), max_period, made
+            )
 
         def start_fn(prob: CycleProblem) -> Rec:
             col = prob.col
@@ -151,7 +155,7 @@ def cycles(
             opts.ds = float(amplitude)
         direction = direction or "+"
         recs, why, prob = both_ways(make, start_fn, opts, direction)
-        return _branch(sys, pm, recs, why)
+        return _branch(sys, pm, recs, why, made)
 
     if isinstance(start, SpecialPoint):
         orb = start.data.get("orbit")
@@ -166,14 +170,16 @@ def cycles(
     tt = (t_s - t_s[0]) / T0
 
     def make() -> CycleProblem:
-        return _limit(CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt), max_period)
+        return _limit(CycleProblem(sys, pm, ntst, ncol, tau0, T0, ups, adapt), max_period, [])
 
     probe = make()
     y_start = _correct_orbit(probe, tt, X, opts)
     tau_start = probe.tau.copy()
 
     def make2() -> CycleProblem:
-        return _limit(CycleProblem(sys, pm, ntst, ncol, tau_start, T0, ups, adapt), max_period)
+        return _limit(
+            CycleProblem(sys, pm, ntst, ncol, tau_start, T0, ups, adapt), max_period, made
+        )
 
     def start_fn(prob: CycleProblem) -> Rec:
         e = np.zeros(prob.nvar)
@@ -188,7 +194,7 @@ def cycles(
     if direction is None:
         direction = "+" if p0 == lo else "-" if p0 == hi else "both"
     recs, why, prob = both_ways(make2, start_fn, opts, direction)
-    return _branch(sys, pm, recs, why)
+    return _branch(sys, pm, recs, why, made)
 
 
 def _correct_orbit(prob: CycleProblem, tt: np.ndarray, X: np.ndarray, opts: Options) -> np.ndarray:
@@ -228,7 +234,7 @@ def _correct_orbit(prob: CycleProblem, tt: np.ndarray, X: np.ndarray, opts: Opti
     return sol[0]
 
 
-def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str) -> Branch:
+def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str, made=()) -> Branch:
     rows, special, eigs, orbits = [], [], [], []
     k = len(pm.names)
     for i, r in enumerate(recs):
@@ -261,4 +267,6 @@ def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str) -> Branch:
             )
             special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i, system=sys))
     df = pd.DataFrame(rows)
-    return Branch("cycles", tuple(pm.names), df, special, why, eigs, orbits, sys.states, system=sys)
+    br = Branch("cycles", tuple(pm.names), df, special, why, eigs, orbits, sys.states, system=sys)
+    br.hopf_ends = [dict(p.hopf_end) for p in made if p.hopf_end is not None]
+    return br

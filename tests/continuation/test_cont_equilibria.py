@@ -120,7 +120,6 @@ def test_special_points_params_are_independent_copies():
     sp[0].params["mu"] = 99.0
     assert sp[1].params["mu"] == 0.1 and sys.params["mu"] == -0.5
     text = str(eq)
-    assert "Hopf" not in text or True
     assert "H " in text and "UZ" in text and "points" in text
 
 

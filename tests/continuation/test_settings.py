@@ -312,7 +312,8 @@ def test_progress_is_reported_after_every_point():
         hnf(), [0.0, 0.0], "mu", BOUNDS,
         progress=lambda n, nmax, where: seen.append((n, nmax, where)),
     )  # fmt: skip
-    assert len(seen) >= len(br.points) // 2  # every accepted point (special points located too)
+    # once per accepted step: every point but the common start and the located special points
+    assert len(seen) == len(br.points) - 1 - len(br.special)
     assert all(nmax == cont.EQUILIBRIA.max_points for _, nmax, _ in seen)
     assert "mu =" in seen[-1][2]
 
