@@ -153,8 +153,44 @@ class Problem:
     def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
         return None
 
+    def stall_coords(self, rec: Rec) -> np.ndarray | None:
+        """A few numbers that a branch getting somewhere changes steadily (the first
+        one a parameter); None (the default) switches stall detection off."""
+        return None
+
+    def on_stall(self, rec: Rec, opts: Options) -> tuple[Rec, str] | None:
+        """A finer discretisation restarted at ``rec``, and what was done; None if
+        the problem has none to offer (the branch then stops as incomplete)."""
+        return None
+
     def describe(self, y: np.ndarray) -> str:
         return ""
+
+
+STALL_WINDOW = 24  # accepted points looked back on to tell a stalled branch
+
+
+def stalled(prob: Problem, recs: list[Rec]) -> bool:
+    """True when the last points go back and forth over the same stretch.
+
+    A continuation that runs to and fro (the tangent flipping at each step,
+    typically a discretisation too coarse for the solution) turns back again and
+    again in every coordinate of ``prob.stall_coords`` without getting anywhere;
+    a fold turns once, and a branch along which only the state moves (the
+    parameter constant) still gets somewhere in the state.
+    """
+    if len(recs) < STALL_WINDOW:
+        return False
+    last = recs[-STALL_WINDOW:]
+    if prob.stall_coords(last[0]) is None:
+        return False
+    C = np.array([prob.stall_coords(r) for r in last])  # (window, k)
+    d = np.diff(C, axis=0)
+    path = np.sum(np.abs(d), axis=0)
+    net = np.abs(C[-1] - C[0])
+    d0 = d[:, 0][d[:, 0] != 0]
+    turns = int(np.sum(d0[1:] * d0[:-1] < 0))
+    return turns >= 6 and bool(np.all(net < 0.25 * path))
 
 
 def _chord(
@@ -412,6 +448,22 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
         why = prob.stop(a, b, recs)
         if why is not None:
             return recs, why
+        if stalled(prob, recs + [b]):
+            # go back to where the to and fro began and try a finer discretisation
+            k = len(recs) - STALL_WINDOW + 1
+            back = recs[k]
+            new = prob.on_stall(back, opts)
+            if new is None:
+                return recs, (
+                    f"incomplete: the branch stalled, going back and forth near "
+                    f"{prob.describe(a.y)}; a finer discretisation may get past it"
+                )
+            del recs[k:]  # the to and fro goes; back comes again, refined
+            a, note = new
+            a.extra.setdefault("note", note)
+            recs.append(a)
+            a_fac, ds = None, opts.ds
+            continue
         for _s, rec in _events(prob, a, b, opts):
             if np.max(np.abs(rec.y - b.y)) == 0 and rec.kind == "UZ":
                 b.kind = b.kind or "UZ"

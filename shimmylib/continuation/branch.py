@@ -108,6 +108,9 @@ class Branch:
         Cycle branches: the parameter values of each Hopf point the branch ran
         into (its amplitude back at zero), one per direction that did; empty
         otherwise.
+    notes : list of str
+        What the run changed on its way, with where: e.g. a cycle branch that
+        stalled on a coarse mesh and went on with twice the mesh intervals.
     """
 
     def __init__(
@@ -135,6 +138,7 @@ class Branch:
         self.states = list(states or [])
         self.system = system
         self.hopf_ends: list[dict[str, float]] = []
+        self.notes: list[str] = []
 
     def __len__(self) -> int:
         return len(self.points)
@@ -175,6 +179,7 @@ class Branch:
                     f"(range [{df[name].min():.8g}, {df[name].max():.8g}])"
                 )
         lines.append(f"  {len(df)} points; stopped: {self.stop_reason}")
+        lines += [f"  note: {n}" for n in self.notes]
         if self.special:
             lines.append("  special points:")
             for k, s in enumerate(self.special):

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ._engine import Event, Factor, Problem, Rec, tangent
+from ._engine import Event, Factor, Options, Problem, Rec, correct, tangent
 from ._systems import Params
 from .collocation import Collocation, Orbit
 from .ode import ODE
@@ -123,6 +123,13 @@ def split_multipliers(mu: np.ndarray) -> tuple[np.ndarray, float]:
     return np.delete(mu, k), float(abs(mu[k] - 1.0))
 
 
+# what on_stall changes, restored when the finer mesh does not converge
+_MESH_STATE = (
+    "col", "tau", "nvar", "bounds", "user_points", "weights",
+    "_jcache", "_last_factor", "ref_u", "ref_du",
+)  # fmt: skip
+
+
 class CycleProblem(Problem):
     """Collocation problem with ``len(pm.names)`` free parameters (1 for a branch)."""
 
@@ -147,16 +154,15 @@ class CycleProblem(Problem):
         self.nvar = self.col.nu + 1 + self.npar
         self.adapt = adapt
         self.hopf_start = hopf_start
+        # each state enters the arclength relative to its amplitude on the current
+        # cycle (never below 1 in its own unit), so that a large state (a yaw rate of
+        # 30 rad/s) does not hold the step to a sliver of the parameter range
+        self.state_scale = np.ones(n)
         self._set_weights()
-        self.bounds = [
-            (self.col.nu + 1 + k, pm.scaled(k, pm.lo[k]), pm.scaled(k, pm.hi[k]), name)
-            for k, name in enumerate(pm.names)
-        ]
-        self.user_points = [
-            (self.col.nu + 1 + k, pm.scaled(k, v), name)
-            for k, name in enumerate(pm.names)
-            for v in user_points.get(name, [])
-        ]
+        self._user_values = user_points
+        self._index_params()
+        # a branch that stalls doubles its mesh, up to this many intervals
+        self.max_ntst = max(4 * ntst, 160)
         self.events = [
             Event("BP", "bp_sign", "bp_sign"),
             Event("LPC", "lpc", "lpc"),
@@ -171,9 +177,23 @@ class CycleProblem(Problem):
         self.hopf_end: dict[str, float] | None = None
 
     # ------------------------------------------------------------ layout
+    def _index_params(self) -> None:
+        """Where the parameters sit in y (after the mesh values and the period)."""
+        pm, nu = self.pm, self.col.nu
+        self.bounds = [
+            (nu + 1 + k, pm.scaled(k, pm.lo[k]), pm.scaled(k, pm.hi[k]), name)
+            for k, name in enumerate(pm.names)
+        ]
+        self.user_points = [
+            (nu + 1 + k, pm.scaled(k, v), name)
+            for k, name in enumerate(pm.names)
+            for v in self._user_values.get(name, [])
+        ]
+
     def _set_weights(self) -> None:
         wn = self.col.node_weights(self.tau)
-        self.weights = np.concatenate([np.repeat(wn, self.n), np.ones(1 + self.npar)])
+        states = np.outer(wn, 1.0 / self.state_scale**2).ravel()
+        self.weights = np.concatenate([states, np.ones(1 + self.npar)])
 
     def unpack(self, y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
         nu = self.col.nu
@@ -386,6 +406,7 @@ class CycleProblem(Problem):
         return rec
 
     def after_accept(self, rec: Rec, count: int) -> Rec:
+        rec = self._rescale(rec)
         if not self.adapt or count % self.adapt:
             return rec
         U, T, s = self.unpack(rec.y)
@@ -405,6 +426,58 @@ class CycleProblem(Problem):
         t /= np.sqrt(t @ (self.weights * t))
         return Rec(y, t, rec.data, rec.kind, rec.nit, rec.extra)
 
+    def stall_coords(self, rec: Rec) -> np.ndarray:
+        # the parameter, the amplitude and the period
+        return np.array([rec.y[-self.npar], rec.data["amp"], rec.data["period"]])
+
+    def on_stall(self, rec: Rec, opts: Options) -> tuple[Rec, str] | None:
+        """Twice the mesh intervals, restarted from the orbit of ``rec``."""
+        N = self.col.N
+        if 2 * N > self.max_ntst:
+            return None
+        orb = rec.data["orbit"]  # the orbit on the mesh it was computed on
+        k = self.npar
+        T, s = self.T0 * rec.y[-1 - k], rec.y[-k:]
+        tau = np.sort(np.concatenate([orb.tau, 0.5 * (orb.tau[1:] + orb.tau[:-1])]))
+        col = Collocation(self.n, 2 * N, self.col.m)
+        U = orb.col.evaluate(orb.U, orb.tau, col.nodes_tau(tau))
+        U[-1] = U[0]
+        keep = {a: getattr(self, a, None) for a in _MESH_STATE}
+        self.col, self.tau = col, tau
+        self.nvar = col.nu + 1 + k
+        self._index_params()
+        self._set_weights()
+        self._jcache = None
+        self._last_factor = None
+        y = self.pack(U, T, s)
+        e = np.zeros(self.nvar)
+        e[-1] = 1.0
+        self.set_reference(y)
+        sol = correct(self, y, e, y[-1], opts, maxit=30)  # at the same parameter
+        if sol is None:
+            for a, v in keep.items():  # as it was: the caller stops the branch here
+                setattr(self, a, v)
+            return None
+        y, nit, _ = sol
+        self.set_reference(y)
+        t = tangent(self.factor(y, e), self.weights, self.nvar)
+        if t[-1] * rec.t[-1] < 0:  # keep going the way the branch went
+            t = -t
+        new = Rec(y, t, self.point_data(y, t, rec.data), rec.kind, nit, dict(rec.extra))
+        return new, f"mesh refined from {N} to {2 * N} intervals"
+
+    def _rescale(self, rec: Rec) -> Rec:
+        """New state scales when an amplitude has moved by more than half its scale."""
+        U, _, _ = self.unpack(rec.y)
+        target = np.maximum(1.0, 0.5 * np.ptp(U, axis=0))
+        ratio = target / self.state_scale
+        if np.all((ratio < 1.5) & (ratio > 1 / 1.5)):
+            return rec
+        self.state_scale = target
+        self._set_weights()
+        t = rec.t / np.sqrt(rec.t @ (self.weights * rec.t))
+        return Rec(rec.y, t, rec.data, rec.kind, rec.nit, rec.extra)
+
     def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
         """Stop at zero amplitude (a Hopf point) or where the period grows without
         bound at a fixed parameter (a homoclinic orbit)."""
@@ -415,7 +488,7 @@ class CycleProblem(Problem):
         k = 25
         if len(recs) > k:
             last = recs[-k:]
-            spread = np.ptp([r.y[self.col.nu + 1 :] for r in last] + [sb], axis=0)
+            spread = np.ptp([r.y[-self.npar :] for r in last] + [sb], axis=0)
             periods = np.array([r.data["period"] for r in last] + [Tb])
             if (
                 np.max(spread) < 1e-7

@@ -269,4 +269,11 @@ def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str, made=()) -> Branch:
     df = pd.DataFrame(rows)
     br = Branch("cycles", tuple(pm.names), df, special, why, eigs, orbits, sys.states, system=sys)
     br.hopf_ends = [dict(p.hopf_end) for p in made if p.hopf_end is not None]
+    # what the run changed on its way (a mesh refined where the branch stalled)
+    br.notes = [
+        f"{r.extra['note']} at "
+        + ", ".join(f"{n} = {pm.values(r.y[-k:])[n]:.6g}" for n in pm.names)
+        for r in recs
+        if "note" in r.extra
+    ]
     return br

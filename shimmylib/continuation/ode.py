@@ -52,6 +52,12 @@ class ODE:
         Jacobians at many points are taken by complex step through the batched
         ``f``, which is exact and much faster than a Python loop over ``jac``.  Set
         False if ``f`` must only ever see 1-D states.
+    check_jacobian : bool
+        Compare the supplied ``jac`` (and ``jac_p``, per parameter) with
+        derivatives of ``f`` (complex step when ``f`` is complex-safe, central
+        differences otherwise) the first time each is called, at that state and
+        at a nearby one; raise :class:`ContinuationError` naming the entries that
+        disagree.  Off by default: it costs ``2 n`` evaluations of ``f`` once.
 
     Notes
     -----
@@ -71,6 +77,7 @@ class ODE:
         jac_batch: Callable | None = None,
         n: int | None = None,
         vectorize: bool = True,
+        check_jacobian: bool = False,
     ) -> None:
         if f is None and type(self).f is ODE.f:
             raise ContinuationError("ODE needs a right-hand side f(x, p)")
@@ -97,6 +104,10 @@ class ODE:
         self._cstep_x: bool | None = None
         self._auto_batch: bool | None = None if vectorize else False
         self._cstep_p: dict[str, bool] = {}
+        if not isinstance(check_jacobian, bool | np.bool_):
+            raise ContinuationError(f"check_jacobian must be True or False, not {check_jacobian!r}")
+        # what is still to be checked: "x" for jac, parameter names for jac_p
+        self._to_check: set[str] | None = {"x"} if check_jacobian else None
 
     # ------------------------------------------------------------------ structure
     @property
@@ -208,6 +219,9 @@ class ODE:
                     f"the jac supplied returned an array of shape {J.shape} at a state of "
                     f"{n} entries; it must return the ({n}, {n}) matrix df/dx"
                 )
+            if self._to_check is not None and "x" in self._to_check:
+                self._to_check.discard("x")
+                self._check_supplied(np.asarray(x, dtype=float), p, None, J)
             return J
         return self._numjac(np.asarray(x, dtype=float), p)
 
@@ -221,6 +235,9 @@ class ODE:
                     f"the jac_p supplied returned an array of shape {d.shape} for parameter "
                     f"{name!r}; it must return df/d{name} of the state's shape {np.shape(x)}"
                 )
+            if self._to_check is not None and ("p:" + name) not in self._to_check:
+                self._to_check.add("p:" + name)  # checked once per parameter
+                self._check_supplied(np.asarray(x, dtype=float), p, name, d)
             return d
         return self._numjac_p(np.asarray(x, dtype=float), p, name)
 
@@ -322,6 +339,49 @@ class ODE:
         qp[name] += h
         qm[name] -= h
         return (self.f(x, qp) - self.f(x, qm)) / (2 * h)
+
+    def _check_supplied(
+        self, x: np.ndarray, p: Mapping[str, float], name: str | None, supplied: np.ndarray
+    ) -> None:
+        """Compare a supplied jac (name None) or jac_p column with derivatives of f."""
+        what = "jac" if name is None else f"jac_p for {name!r}"
+        rng = np.random.default_rng(2024)
+        # at the state of the first call, and at a nearby one: terms that vanish at
+        # an equilibrium (often the origin) are then checked too
+        x2 = x + 1e-2 * (1.0 + np.abs(x)) * rng.standard_normal(x.size)
+        for k, xk in enumerate((x, x2)):
+            given = supplied if k == 0 else self._supplied(xk, p, name)
+            if name is None:
+                exact = self._complex_ok_x(xk, p)
+                ref = self._numjac(xk, p)
+            else:
+                exact = self._complex_ok_p(xk, p, name)
+                ref = self._numjac_p(xk, p, name)
+            rtol = 1e-8 if exact else 1e-5
+            given2, ref2 = np.atleast_2d(given.T).T, np.atleast_2d(ref.T).T
+            row = np.max(np.abs(ref2), axis=1, keepdims=True)
+            tol = rtol * (np.abs(ref2) + 1e-2 * row) + 1e-12
+            bad = np.argwhere(~(np.abs(given2 - ref2) <= tol))
+            if bad.size == 0:
+                continue
+            names = self.states
+            lines = []
+            for i, j in bad[:8]:
+                where = f"df[{names[i]}]/d{names[j]}" if name is None else f"df[{names[i]}]/d{name}"
+                lines.append(f"{where}: supplied {given2[i, j]:.6g}, from f {ref2[i, j]:.6g}")
+            more = f" (and {len(bad) - 8} more)" if len(bad) > 8 else ""
+            at = "the first state it was called at" if k == 0 else "a state near the first one"
+            how = "complex step" if exact else "central differences"
+            count = f"{len(bad)} {'entry' if len(bad) == 1 else 'entries'}{more}"
+            raise ContinuationError(
+                f"the {what} supplied disagrees with {how} of f at {at}, x = {xk.tolist()}, in "
+                f"{count}:\n  " + "\n  ".join(lines)
+            )
+
+    def _supplied(self, x: np.ndarray, p: Mapping[str, float], name: str | None) -> np.ndarray:
+        if name is None:
+            return np.asarray(self._jac(x, p), dtype=float)
+        return np.asarray(self._jac_p(x, p, name), dtype=float)
 
     def __repr__(self) -> str:
         n = "?" if self._states is None else len(self._states)
