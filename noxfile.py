@@ -43,17 +43,17 @@ def tests(session: nox.Session) -> None:
     session.run("pytest", "-n", "2", *(session.posargs or ["tests"]))
 
 
+SCORECARD = "book_tests/test_notebooks.py::test_notebook_executes[scorecard.ipynb]"
+
+
 def _execute_notebooks(session: nox.Session) -> None:
     session.run("python", "-m", "booktools.stage", "stage")
-    session.run(
-        "pytest",
-        "-n",
-        "2",
-        "-p",
-        "no:cacheprovider",
-        "book_tests/test_notebooks.py",
-        "--durations=0",
-    )
+    # every page but the scorecard, which derives from the checks the pages record
+    # (build/book-src/_checks/), so it runs after them; then the tests of the checks
+    pytest = ("pytest", "-p", "no:cacheprovider")
+    session.run(*pytest, "-n", "2", "book_tests/test_notebooks.py", "--deselect", SCORECARD,
+                "--durations=0")  # fmt: skip
+    session.run(*pytest, SCORECARD)
     session.run("python", "-m", "booktools.stage", "stamp")
 
 

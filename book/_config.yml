@@ -3,7 +3,7 @@ title: "shimmylib: tyre models for shimmy analysis"
 author: "the shimmylib developers, after S. Ran (2016)"
 copyright: "2026"
 only_build_toc_files: true
-exclude_patterns: [_build, node_modules, _vendor, "**.ipynb_checkpoints"]
+exclude_patterns: [_build, node_modules, _vendor, _checks, "**.ipynb_checkpoints"]
 
 execute:
   # Notebooks are executed beforehand, once, by `nox -s notebooks`

@@ -9,11 +9,13 @@ import nbformat
 
 __all__ = ["NotebookFailed", "execute_notebook", "is_stripped", "strip_notebook"]
 
-DEFAULT_TIMEOUT = 300  # s per cell; the heaviest cells take under 100 s here
-# nbclient can block for good on a cell that drives ipywidgets, with the kernel
-# idle (jupyter/nbclient#312, seen here on book/ch6/modes.ipynb). Such a cell
-# only ends by its timeout; the notebook is then run once more in a new kernel.
-RETRIES_AFTER_TIMEOUT = 2
+# s per cell: fails fast. No retry: a cell that times out is a failure to look at.
+# The widget cells used to block for good now and then, with the kernel idle and
+# the client waiting for the cell's reply: a wake-up lost on the kernel's zmq
+# sockets under ipykernel 7's shell-channel thread (ipython/ipykernel#1554 is
+# one such; others remain in 7.4). The pins hold ipykernel 6.31, whose single
+# shell stream has no such window (see environment/requirements.txt).
+DEFAULT_TIMEOUT = 120
 
 
 class NotebookFailed(RuntimeError):
@@ -43,25 +45,21 @@ def execute_notebook(
 
     path = Path(path)
     t0 = time.perf_counter()
-    for attempt in range(RETRIES_AFTER_TIMEOUT + 1):
-        nb = nbformat.read(path, as_version=4)
-        client = NotebookClient(
-            nb,
-            timeout=timeout,
-            kernel_name="python3",
-            resources={"metadata": {"path": str(path.parent)}},
-            store_widget_state=True,
-            record_timing=False,
-        )
-        try:
-            client.execute()
-            break
-        except CellExecutionError as exc:
-            raise NotebookFailed(f"{path}: a cell failed\n{exc}") from None
-        except CellTimeoutError as exc:
-            if attempt == RETRIES_AFTER_TIMEOUT:
-                raise NotebookFailed(f"{path}: a cell timed out after {timeout} s\n{exc}") from None
-            print(f"{path}: a cell timed out after {timeout} s; running the notebook again")
+    nb = nbformat.read(path, as_version=4)
+    client = NotebookClient(
+        nb,
+        timeout=timeout,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(path.parent)}},
+        store_widget_state=True,
+        record_timing=False,
+    )
+    try:
+        client.execute()
+    except CellExecutionError as exc:
+        raise NotebookFailed(f"{path}: a cell failed\n{exc}") from None
+    except CellTimeoutError as exc:
+        raise NotebookFailed(f"{path}: a cell timed out after {timeout} s\n{exc}") from None
     elapsed = time.perf_counter() - t0
     if out is not None:
         out = Path(out)

@@ -17,7 +17,8 @@ BOOK = ROOT / "book"
 STAGE = ROOT / "build" / "book-src"
 STAMP = ".executed-stamp"
 STAGED = ".staged-hash"
-_SKIP = {"_build", "node_modules", ".ipynb_checkpoints", "__pycache__", "_vendor"}
+# _checks: what executed pages recorded (shimmylib.thesis.compare), never a source
+_SKIP = {"_build", "node_modules", ".ipynb_checkpoints", "__pycache__", "_vendor", "_checks"}
 
 # npm package file -> path below the staged _vendor folder (served as _static/...)
 VENDOR = {

@@ -17,21 +17,25 @@ dependencies:
       - certifi==2026.10.19.post1
       - charset-normalizer==3.5.3
       - click==8.5.1
+      - cloudpickle==3.1.3
       - comm==0.2.3
       - contourpy==1.3.3
       - cycler==0.12.1
+      - dask==2026.11.0
       - debugpy==1.8.22
+      - distributed==2026.11.0
       - docutils==0.21.2
       - execnet==2.1.2
       - executing==2.3.0
       - fastjsonschema==2.22.3
       - fonttools==4.69.1
+      - fsspec==2026.9.0
       - h11==0.16.0
       - idna==3.22
       - imagesize==2.0.1
       - importlib-metadata==10.2.0
       - iniconfig==2.3.1
-      - ipykernel==7.4.0
+      - ipykernel==6.31.0
       - ipython-pygments-lexers==1.2.0
       - ipython==9.19.1
       - ipywidgets==8.1.9
@@ -48,6 +52,7 @@ dependencies:
       - latexcodec==3.0.1
       - lazy-importer==0.1.0
       - linkify-it-py==2.2.0
+      - locket==1.0.0
       - markdown-it-py==3.0.0
       - markupsafe==3.0.4
       - matplotlib-inline==0.2.2
@@ -55,16 +60,18 @@ dependencies:
       - mdit-py-plugins==0.7.0
       - mdurl==0.1.2
       - mpmath==1.3.0
+      - msgpack==1.2.4
       - myst-nb==1.4.0
       - myst-parser==3.0.1
       - nbclient==0.11.0
       - nbformat==5.11.1
-      - nest-asyncio2==1.7.4
+      - nest-asyncio==1.6.0
       - numpy==2.4.6
       - outcome==1.3.0.post0
       - packaging==26.4
       - pandas==3.1.2
       - parso==0.8.8
+      - partd==1.4.2
       - pexpect==4.9.0
       - pillow==13.0.0
       - platformdirs==4.14.10
@@ -73,6 +80,7 @@ dependencies:
       - psutil==7.2.2
       - ptyprocess==0.7.0
       - pure-eval==0.2.4
+      - pyarrow==26.0.1
       - pybtex-docutils==1.0.3
       - pybtex==0.26.1
       - pydata-sphinx-theme==0.17.1
@@ -116,7 +124,10 @@ dependencies:
       - stack-data==0.6.3
       - sympy==1.14.0
       - tabulate==0.10.0
+      - tblib==3.2.2
+      - toolz==1.2.0
       - tornado==6.6.2
+      - tqdm==4.70.2
       - traitlets==5.16.1
       - trio-websocket==0.12.2
       - trio==0.35.0
@@ -128,4 +139,5 @@ dependencies:
       - wheel==0.48.0
       - widgetsnbextension==4.0.16
       - wsproto==1.3.2
+      - zict==3.0.0
       - zipp==4.1.2

@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import difflib
 import math
+import os
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from dataclasses import replace as _dc_replace
@@ -92,7 +93,16 @@ def data_dir() -> Path:
 
     In an installed wheel the data lives inside the package (``_data``); in a
     source checkout (editable install) it is the top-level ``data/`` folder.
+    ``$SHIMMYLIB_DATA``, when set, names another folder of the same layout
+    (a modified copy: the book's mutation test runs a page on one).
     """
+    env = os.environ.get("SHIMMYLIB_DATA")
+    if env:
+        if not (Path(env) / "parameters").is_dir():
+            raise FileNotFoundError(
+                f"SHIMMYLIB_DATA = {env!r} is not a shimmylib data folder (no parameters/ in it)"
+            )
+        return Path(env)
     here = Path(__file__).resolve().parent
     for candidate in (here / "_data", here.parent / "data"):
         if (candidate / "parameters").is_dir():
