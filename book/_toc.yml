@@ -24,6 +24,10 @@ parts:
           - file: ch6/limit-cycle
       - file: conclusions
       - file: scorecard
+  - caption: Beyond the thesis
+    chapters:
+      - file: beyond/which-parameter-matters
+      - file: beyond/tolerance-atlas
   - caption: Your own gear
     chapters:
       - file: gear/your-own-gear

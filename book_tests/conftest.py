@@ -32,12 +32,39 @@ def html_dir(request) -> Path:
     return d
 
 
+# The slowest pages first, so that neither of the two workers is left with a long
+# one at the end (measured cold in the suite; the rest follow in name order).
+SLOWEST = (
+    "ch6/limit-cycle",
+    "ch5/turn-slip",
+    "ch6/stability",
+    "ch5/hopf-and-pitchfork",
+    "gear/your-own-gear",
+    "ch5/turn-slip-lateral",
+    "ch5/bistability",
+    "ch6/energy",
+    "ch4/nonlinear-models",
+    "ch4/rigid-ring",
+    "beyond/which-parameter-matters",
+    "beyond/tolerance-atlas",
+)
+
+
+def _slowest_first(folder: Path, nbs: list[Path]) -> list[Path]:
+    rank = {name: i for i, name in enumerate(SLOWEST)}
+
+    def order(p: Path) -> tuple[int, Path]:
+        return rank.get(str(p.relative_to(folder).with_suffix("")), len(SLOWEST)), p
+
+    return sorted(nbs, key=order)
+
+
 def pytest_generate_tests(metafunc):
     if "notebook" in metafunc.fixturenames:
         from booktools.stage import STAGE, notebooks
 
         folder = Path(metafunc.config.getoption("--book-dir") or STAGE)
-        nbs = notebooks(folder)
+        nbs = _slowest_first(folder, notebooks(folder))
         if not nbs:
             raise RuntimeError(f"no notebooks found in {folder}: stage the book first")
         metafunc.parametrize("notebook", nbs, ids=[str(p.relative_to(folder)) for p in nbs])

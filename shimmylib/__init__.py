@@ -69,6 +69,15 @@ _LAZY = {
     "von_schlippe_eigenvalues": "shimmylib.analysis.linear",
     "continuation": "shimmylib.continuation",
     "symbolic": "shimmylib.symbolic",
+    "sensitivity": "shimmylib.analysis.sensitivity",
+    "atlas": "shimmylib.atlases",
+    "full_factorial": "shimmylib.atlases",
+    "latin_hypercube": "shimmylib.atlases",
+    "monte_carlo": "shimmylib.atlases",
+    "Tolerance": "shimmylib.atlases",
+    "Normal": "shimmylib.atlases",
+    "Uniform": "shimmylib.atlases",
+    "read_store": "shimmylib.atlases",
 }
 
 _LAZY_MODULES = {"continuation", "symbolic", "energy", "periodic", "thesis"}
