@@ -48,10 +48,11 @@ SCORECARD = "book_tests/test_notebooks.py::test_notebook_executes[scorecard.ipyn
 
 def _execute_notebooks(session: nox.Session) -> None:
     session.run("python", "-m", "booktools.stage", "stage")
+    session.run("python", "-m", "booktools.warm")  # model code, before any cell's timeout runs
     # every page but the scorecard, which derives from the checks the pages record
     # (build/book-src/_checks/), so it runs after them; then the tests of the checks
     pytest = ("pytest", "-p", "no:cacheprovider")
-    session.run(*pytest, "-n", "2", "book_tests/test_notebooks.py", "--deselect", SCORECARD,
+    session.run(*pytest, "-n", "2", "-rP", "book_tests/test_notebooks.py", "--deselect", SCORECARD,
                 "--durations=0")  # fmt: skip
     session.run(*pytest, SCORECARD)
     session.run("python", "-m", "booktools.stage", "stamp")

@@ -46,6 +46,14 @@ def execute_notebook(
     path = Path(path)
     t0 = time.perf_counter()
     nb = nbformat.read(path, as_version=4)
+    times: dict[int, float] = {}
+
+    def started(cell, cell_index, **_):
+        times[cell_index] = time.perf_counter()
+
+    def finished(cell, cell_index, **_):
+        times[cell_index] = time.perf_counter() - times[cell_index]
+
     client = NotebookClient(
         nb,
         timeout=timeout,
@@ -53,6 +61,8 @@ def execute_notebook(
         resources={"metadata": {"path": str(path.parent)}},
         store_widget_state=True,
         record_timing=False,
+        on_cell_execute=started,
+        on_cell_executed=finished,
     )
     try:
         client.execute()
@@ -61,6 +71,9 @@ def execute_notebook(
     except CellTimeoutError as exc:
         raise NotebookFailed(f"{path}: a cell timed out after {timeout} s\n{exc}") from None
     elapsed = time.perf_counter() - t0
+    if times:
+        slow = max(times, key=times.get)
+        print(f"{path.name}: slowest cell {slow}, {times[slow]:.1f} s of the {timeout} s allowed")
     if out is not None:
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)

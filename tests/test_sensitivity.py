@@ -388,3 +388,18 @@ def test_errors(hopf_nf, bautin):
 
 def test_lazy_export():
     assert sl.sensitivity is sensitivity
+
+
+def test_hopf_curve_slope_equals_the_derivative_and_refuses_other_points():
+    from shimmylib.analysis.sensitivity import SensitivityError, hopf_curve_slope
+
+    m = sl.trailing_wheel("m")
+    eq = cont.equilibria(m, m.equilibrium, "e", (-0.1, 0.7))
+    h = eq.of_kind("H")[0]
+    slope = hopf_curve_slope(h, "e", "k_psi")
+    deriv = float(sl.sensitivity(h, "k_psi", parameter="e").derivative.iloc[0])
+    assert slope == pytest.approx(deriv, rel=1e-6)
+    with pytest.raises(SensitivityError, match="needs a Hopf point"):
+        hopf_curve_slope(eq.special[0] if eq.special[0].kind != "H" else None, "e", "V")
+    with pytest.raises(SensitivityError, match="rel_step"):
+        hopf_curve_slope(h, "e", "V", rel_step=0.5)

@@ -29,7 +29,7 @@ from .. import continuation as cont
 from ..continuation._systems import first_lyapunov
 from ..parameters import UnknownParameterError, closest_names
 
-__all__ = ["sensitivity", "SensitivityError", "SUPPORTED_KINDS"]
+__all__ = ["sensitivity", "hopf_curve_slope", "SensitivityError", "SUPPORTED_KINDS"]
 
 #: kinds of :class:`~shimmylib.continuation.SpecialPoint` (or branch rows) handled
 SUPPORTED_KINDS = {
@@ -46,6 +46,73 @@ _H_L1 = 5e-3  # relative step of the central differences of l1 along the Hopf lo
 
 class SensitivityError(ValueError):
     """A point that :func:`sensitivity` cannot differentiate, reported in the user's terms."""
+
+
+def hopf_curve_slope(
+    point: cont.SpecialPoint, located: str, other: str, rel_step: float = 1e-4
+) -> float:
+    """The slope d(located)/d(other) of the Hopf curve through ``point``, by continuation.
+
+    The independent route to the derivative :func:`sensitivity` gives: the Hopf
+    point is continued in ``(located, other)`` and landed on ``other`` at
+    ``p0 (1 +- rel_step)``; the central difference over those two points is the
+    slope (its error is of order ``rel_step**2``).
+
+    Parameters
+    ----------
+    point : SpecialPoint
+        A Hopf point (kind ``"H"``) carrying its system.
+    located : str
+        The parameter the point was located in (``"e"``).
+    other : str
+        The second parameter of the curve (``"F_z"``, ``"k_psi"``, ``"V"``, ...).
+    rel_step : float
+        Relative half-width of the central difference.
+
+    Returns
+    -------
+    float
+        ``d located / d other`` along the Hopf curve, in SI units.
+
+    Raises
+    ------
+    SensitivityError
+        For a point that is not a Hopf point, a zero parameter value, or a curve
+        that did not reach both landing points.
+    """
+    if getattr(point, "kind", None) != "H" or getattr(point, "system", None) is None:
+        raise SensitivityError("hopf_curve_slope needs a Hopf point (kind 'H') with its system")
+    sys = point.system
+    _check_names(sys, [located, other])
+    p0, x0 = float(point.params[other]), float(point.params[located])
+    if p0 == 0.0 or not 0 < rel_step < 0.1:
+        raise SensitivityError(
+            f"{other} = {p0:g} with rel_step = {rel_step:g}: need {other} != 0 and "
+            "0 < rel_step < 0.1"
+        )
+    d = abs(p0) * rel_step
+    lo, hi = sorted((p0 - 3 * d, p0 + 3 * d))
+    span = max(abs(x0), 1.0)
+    curve = cont.hopf_curve(
+        sys,
+        point,
+        (located, other),
+        {located: (x0 - span, x0 + span), other: (lo, hi)},
+        user_points={other: [p0 - d, p0 + d]},
+        ds=0.2,
+        ds_max=0.5,
+    )
+    land = {}
+    for s in curve.of_kind("UZ"):
+        for v in (p0 - d, p0 + d):
+            if abs(s.params[other] - v) <= 1e-9 * abs(d):
+                land[v] = s.params[located]
+    if len(land) != 2:
+        raise SensitivityError(
+            f"the Hopf curve in ({located}, {other}) did not reach {other} = {p0 - d:.8g} and "
+            f"{p0 + d:.8g} ({curve.stop_reason})"
+        )
+    return (land[p0 + d] - land[p0 - d]) / (2 * d)
 
 
 # --------------------------------------------------------------------------- public
