@@ -55,6 +55,7 @@ def _execute_notebooks(session: nox.Session) -> None:
     session.run(*pytest, "-n", "2", "-rP", "book_tests/test_notebooks.py", "--deselect", SCORECARD,
                 "--durations=0")  # fmt: skip
     session.run(*pytest, SCORECARD)
+    session.run(*pytest, "-n", "2", "book_tests/test_checks.py")
     session.run("python", "-m", "booktools.stage", "stamp")
 
 

@@ -1,7 +1,9 @@
 """The book's tooling: notebooks stored stripped, failures fail, HTML stays offline."""
 
+import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import nbformat
@@ -95,8 +97,17 @@ def test_external_load_detector(html, n):
     assert len(external_loads(html)) == n
 
 
-def test_cell_timeout_is_retried_once_then_fails(tmp_path, capsys):
+def test_a_cell_timeout_fails_at_once_without_a_retry(tmp_path, capsys):
     nb_path = _notebook(tmp_path / "slow.ipynb", "import time; time.sleep(30)")
+    t0 = time.perf_counter()
     with pytest.raises(NotebookFailed, match="timed out after 2 s"):
         execute_notebook(nb_path, timeout=2)
-    assert "running the notebook again" in capsys.readouterr().out
+    assert time.perf_counter() - t0 < 25  # one attempt, not two
+    assert "again" not in capsys.readouterr().out
+
+
+def test_the_runner_reports_the_slowest_cell(tmp_path, capsys):
+    nb_path = _notebook(tmp_path / "two.ipynb", "import time; time.sleep(0.3)")
+    execute_notebook(nb_path, timeout=60)
+    out = capsys.readouterr().out  # cell 0 is the markdown title: the code cell is 1
+    assert re.search(r"two\.ipynb: slowest cell 1, \d\.\d s of the 60 s allowed", out), out

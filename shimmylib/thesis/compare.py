@@ -37,6 +37,7 @@ from pathlib import Path
 from ..parameters import closest_names, data_dir
 
 __all__ = [
+    "glue",
     "Check",
     "ClaimFailed",
     "Page",
@@ -99,6 +100,20 @@ class Check:
     reason: str = ""
     finding: bool = False  # a result of the book's that the thesis does not state
     extra: dict = field(default_factory=dict)
+
+
+def glue(name: str, value, display: bool = False) -> None:
+    """``myst_nb.glue`` for the numbers a page quotes, numpy scalars included.
+
+    numpy 2 prints a scalar as ``np.float64(0.5)``, which ``{glue:text}``
+    cannot format; the value is glued as the Python number it is.
+    """
+    from myst_nb import glue as _glue
+
+    item = getattr(value, "item", None)
+    if callable(item) and getattr(value, "shape", None) == ():
+        value = item()
+    _glue(name, value, display=display)
 
 
 def _float(text: str, row: int, key: str, path: Path) -> float:
