@@ -10,12 +10,14 @@ import nbformat
 __all__ = ["NotebookFailed", "execute_notebook", "is_stripped", "strip_notebook"]
 
 # s per cell: fails fast. No retry: a cell that times out is a failure to look at.
-# The widget cells used to block for good now and then, with the kernel idle and
-# the client waiting for the cell's reply: a wake-up lost on the kernel's zmq
-# sockets under ipykernel 7's shell-channel thread (ipython/ipykernel#1554 is
-# one such; others remain in 7.4). The pins hold ipykernel 6.31, whose single
-# shell stream has no such window (see environment/requirements.txt).
-DEFAULT_TIMEOUT = 120
+# The slowest cell of the book takes about 90 s in the suite here (two pages at a
+# time on two cores; the runner prints each page's slowest cell).
+# The widget cells used to block now and then, the kernel idle and the client
+# waiting for the cell's reply: a wake-up lost on a zmq socket, as under
+# ipykernel 7's shell-channel thread (ipython/ipykernel#1554; seen here with
+# 7.4 too). The pins hold ipykernel 6.31, which reads and answers on one
+# shell stream (see environment/requirements.txt).
+DEFAULT_TIMEOUT = 180
 
 
 class NotebookFailed(RuntimeError):
