@@ -1,8 +1,10 @@
 """Numerical continuation and bifurcation analysis for ODEs dx/dt = f(x, p).
 
 Equilibria (LP, H, BP), limit cycles by orthogonal collocation with Floquet
-multipliers (LPC, PD, NS), and two-parameter curves of Hopf points, folds and
-folds of cycles (GH, BT, ZH, CP).  Built on numpy and scipy only.
+multipliers (LPC, PD, NS) and branch switching at PD and branch points of
+cycles, and two-parameter curves of Hopf points, folds (GH, BT, ZH, CP), folds of
+cycles, period doublings and torus bifurcations (LPPD, PDNS, LPNS, NSNS,
+R1-R4).  Built on numpy and scipy only.
 
 The numerical settings of a run (steps, Newton, detection, collocation mesh) are
 one immutable :class:`ContinuationSettings`; each function takes ``settings=``
@@ -43,6 +45,7 @@ Conventions
 
 from .branch import KINDS, Branch, IncompleteBranchWarning, SpecialPoint
 from .curves import cycle_fold_curve, fold_curve, hopf_curve
+from .cycle_curves import period_doubling_curve, torus_curve
 from .cycles import cycles
 from .equilibria import equilibria
 from .ode import ODE, ContinuationError
@@ -65,4 +68,6 @@ __all__ = [
     "hopf_curve",
     "fold_curve",
     "cycle_fold_curve",
+    "period_doubling_curve",
+    "torus_curve",
 ]

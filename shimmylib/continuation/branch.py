@@ -24,6 +24,14 @@ KINDS = {
     "BT": "Bogdanov-Takens",
     "ZH": "zero-Hopf",
     "CP": "cusp",
+    "LPPD": "fold-flip (fold and period doubling of cycles)",
+    "PDNS": "flip-Neimark-Sacker",
+    "LPNS": "fold-Neimark-Sacker",
+    "NSNS": "double Neimark-Sacker",
+    "R1": "1:1 resonance",
+    "R2": "1:2 resonance",
+    "R3": "1:3 resonance",
+    "R4": "1:4 resonance",
     "UZ": "user point",
 }
 
@@ -35,7 +43,9 @@ class SpecialPoint:
     Attributes
     ----------
     kind : str
-        One of ``LP, H, BP, LPC, PD, NS, GH, BT, ZH, CP, UZ``.
+        One of ``LP, H, BP, LPC, PD, NS, GH, BT, ZH, CP, UZ`` or, on curves of
+        cycle bifurcations, ``LPPD, PDNS, LPNS, NSNS, R1, R2, R3, R4`` (see
+        :data:`KINDS`).
     params : dict
         All parameter values at the point (an independent copy).
     x : ndarray
@@ -94,7 +104,8 @@ class Branch:
     stop_reason : str
         Why the branch ended.
     curve : str
-        "equilibria", "cycles", "Hopf curve", "fold curve" or "LPC curve".
+        "equilibria", "cycles", "Hopf curve", "fold curve", "LPC curve",
+        "PD curve" or "NS curve".
     parameters : tuple of str
         The continuation parameter(s).
     eigenvalues : list of ndarray

@@ -29,7 +29,7 @@ from ._systems import (
 )
 from .branch import Branch, SpecialPoint
 from .collocation import Orbit
-from .cycle_problem import LPCCurveProblem
+from .cycle_problem import LPCCurveProblem, cycle_row
 from .ode import ODE, ContinuationError
 from .settings import CURVES, CYCLE_FOLD_CURVE, ContinuationSettings, resolve
 
@@ -443,14 +443,7 @@ def _lpc_branch(sys, pm, recs, why) -> Branch:
         d = r.data
         orb = d["orbit"]
         p = pm.values(r.y[-2:])
-        row = dict(p)
-        row.update(zip(sys.states, orb.U[0], strict=True))
-        row["period"] = d["period"]
-        for j, st in enumerate(sys.states):
-            row[f"max_{st}"] = d["max"][j]
-            row[f"min_{st}"] = d["min"][j]
-        row["stable"] = d["stable"]
-        row["residual"] = d["residual"]
+        row = cycle_row(sys.states, p, d)
         row["newton_iterations"] = r.nit
         row["special"] = r.kind
         rows.append(row)

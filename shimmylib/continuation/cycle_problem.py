@@ -24,6 +24,7 @@ import scipy.sparse.linalg as spla
 from ._engine import Event, Factor, Options, Problem, Rec, correct, tangent
 from ._systems import Params
 from .collocation import Collocation, Orbit
+from .cycle_linear import form_gradient
 from .ode import ODE
 
 __all__ = [
@@ -33,6 +34,7 @@ __all__ = [
     "monodromy",
     "floquet_multipliers",
     "split_multipliers",
+    "cycle_row",
 ]
 
 
@@ -115,6 +117,21 @@ def _n_above_one(mult: np.ndarray) -> int:
     rest, _ = split_multipliers(mult)
     real = np.abs(rest.imag) <= 1e-8 * np.abs(rest)
     return int(np.sum(real & (rest.real > 1.0)))
+
+
+def cycle_row(states: list[str], params: dict, d: dict) -> dict:
+    """A branch table row of a cycle from its point data: parameters, the state at
+    phase zero, period, extrema of each state, stability and residual."""
+    orb = d["orbit"]
+    row = dict(params)
+    row.update(zip(states, orb.U[0], strict=True))
+    row["period"] = d["period"]
+    for j, st in enumerate(states):
+        row[f"max_{st}"] = d["max"][j]
+        row[f"min_{st}"] = d["min"][j]
+    row["stable"] = d["stable"]
+    row["residual"] = d["residual"]
+    return row
 
 
 def split_multipliers(mu: np.ndarray) -> tuple[np.ndarray, float]:
@@ -303,7 +320,10 @@ class CycleProblem(Problem):
             return last[1].det_sign()
         if self.ref_du is None:
             self.set_reference(y)
-        return self.factor(y, self.weights * t).det_sign()
+        try:
+            return self.factor(y, self.weights * t).det_sign()
+        except RuntimeError:  # exactly singular: at the branch point itself (a switch)
+            return np.nan
 
     # ------------------------------------------------------------ data per point
     def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
@@ -338,6 +358,10 @@ class CycleProblem(Problem):
         }
 
     def skip_event(self, kind: str, a: Rec, b: Rec) -> bool:
+        if kind in ("BP", "LPC") and a.extra.get("switch"):
+            # The first step of a switched branch leaves the point it started at,
+            # where the parameter is stationary along the new branch (a pitchfork).
+            return True
         # A fold needs the parameter to turn; on a branch that is vertical to
         # rounding (a homoclinic approach, an undamped family) the sign is noise.
         if kind == "LPC":
@@ -381,7 +405,11 @@ class CycleProblem(Problem):
 
     def refine(self, kind: str, rec: Rec) -> Rec | None:
         if kind == "LPC" and self.npar == 1:
-            return self.refine_lpc(rec)
+            out = self.refine_lpc(rec)
+            rest, _ = split_multipliers(out.data["eig"])
+            if rest.size:  # the second multiplier at +1
+                out.extra["multiplier"] = float(rest[np.argmin(np.abs(rest - 1.0))].real)
+            return out
         mult = rec.data["eig"]
         rest, _ = split_multipliers(mult)
         if kind == "PD":
@@ -394,6 +422,16 @@ class CycleProblem(Problem):
             if abs(rest[k] - 1.0) > 1e-4:
                 return None  # no second multiplier at +1: not a branch point of cycles
             rec.extra["multiplier"] = float(rest[k].real)
+            if self.npar == 1:
+                # the branch's direction in physical units, for switching at the point
+                tU, _, _ = self.unpack(rec.t)
+                nu = self.col.nu
+                rec.extra["direction"] = {
+                    "name": self.pm.names[0],
+                    "U": tU.copy(),
+                    "T": self.T0 * float(rec.t[nu]),
+                    "p": float(self.pm.scale[0] * rec.t[nu + 1]),
+                }
         elif kind == "NS":
             up = rest[rest.imag > 1e-6]
             if not up.size:
@@ -559,43 +597,24 @@ class LPCCurveProblem(CycleProblem):
         return np.append(base, g)
 
     def _grad_g(self, y, v, w):
-        """-w^T (d/dy D) v, by central differences of jac along coordinate directions."""
+        """-w^T (d/dy D) v: the collocation blocks' part, and D's period column -T0 F."""
         col, n = self.col, self.n
+        wc = w[: col.ncoll].reshape(-1, n)  # collocation rows (N m, n)
+        vT = v[col.nu]
+        grad = form_gradient(self, y, wc, v[: col.nu].reshape(col.nnodes, n))
         U, T, s = self.unpack(y)
         p = self.pm.values(s)
         u, _ = col.at_collocation(U, self.tau)
         X = u.reshape(-1, n).T
-        vU = v[: col.nu].reshape(col.nnodes, n)
-        vT = v[col.nu]
-        vc = np.einsum("ik,jkn->jin", col.Lc, vU[col.idx]).reshape(-1, n)  # (Nm, n)
-        wc = w[: col.ncoll].reshape(-1, n)  # collocation rows (Nm, n)
-        h = 1e-6 * (1 + np.max(np.abs(X)))
-        Jc = self.sys.jac_batch(X, p)
-        # gradient of sum w^T J(u) v over each u(c): H(u; v)^T w
-        gu = np.empty((X.shape[1], n))
-        for b in range(n):
-            Xp, Xm = X.copy(), X.copy()
-            Xp[b] += h
-            Xm[b] -= h
-            dJ = (self.sys.jac_batch(Xp, p) - self.sys.jac_batch(Xm, p)) / (2 * h)
-            gu[:, b] = np.einsum("ma,mab,mb->m", wc, dJ, vc)
-        Jtw = np.einsum("ma,mab->mb", wc, Jc)
-        G = -T * gu - self.T0 * vT * Jtw  # d/du(c) of w^T (Dv) (collocation rows)
-        G = G.reshape(col.N, col.m, n)
+        Jtw = np.einsum("ma,mab->mb", wc, self.sys.jac_batch(X, p))
+        G = (-self.T0 * vT * Jtw).reshape(col.N, col.m, n)
         gU = np.zeros((col.nnodes, n))
         np.add.at(gU, col.idx, np.einsum("ik,jin->jkn", col.Lc, G))
-        gT = -self.T0 * np.sum(Jtw * vc)
-        gs = []
+        grad[: col.nu] += gU.ravel()
         for k, name in enumerate(self.pm.names):
-            hp = 1e-6 * max(1.0, abs(p[name]))
-            qp, qm = dict(p), dict(p)
-            qp[name] += hp
-            qm[name] -= hp
-            dJ = (self.sys.jac_batch(X, qp) - self.sys.jac_batch(X, qm)) / (2 * hp)
             Fp = self.sys.jac_p_batch(X, p, name).T
-            val = -T * np.einsum("ma,mab,mb->", wc, dJ, vc) - self.T0 * vT * np.sum(wc * Fp)
-            gs.append(val * self.pm.scale[k])
-        return -np.concatenate([gU.ravel(), [gT], gs])
+            grad[col.nu + 1 + k] -= self.T0 * vT * np.sum(wc * Fp) * self.pm.scale[k]
+        return -grad
 
     def factor(self, y: np.ndarray, row: np.ndarray | None) -> Factor:
         """The Newton matrix; with ``row`` None (one free parameter) it is square."""
@@ -631,6 +650,9 @@ class LPCCurveProblem(CycleProblem):
 
     def stop(self, prev: Rec, new: Rec, recs: list[Rec]) -> str | None:
         return None
+
+    def on_stall(self, rec: Rec, opts: Options) -> None:
+        return None  # the borders b, c live on this mesh: stop as incomplete instead
 
     def param_value(self, idx: int, s: float) -> float:
         return self.pm.value(idx - self.col.nu - 1, s)

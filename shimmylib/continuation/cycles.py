@@ -17,7 +17,8 @@ from ._engine import Options, Rec, both_ways, correct, tangent
 from ._systems import Params, check_bounds, check_user_points
 from .branch import Branch, SpecialPoint
 from .collocation import Orbit
-from .cycle_problem import CycleProblem
+from .cycle_problem import CycleProblem, cycle_row
+from .cycle_switch import branch_point_direction, period_doubled_start, switch_record
 from .ode import ODE, ContinuationError
 from .settings import CYCLES, ContinuationSettings, resolve
 
@@ -71,6 +72,7 @@ def cycles(
     max_period: float | None = None,
     direction: str | None = None,
     user_points: Mapping[str, Sequence[float]] | None = None,
+    switch: bool = True,
     settings: ContinuationSettings | None = None,
     **overrides: Any,
 ) -> Branch:
@@ -82,7 +84,11 @@ def cycles(
     start : SpecialPoint or (t, X)
         A Hopf point ("H") of an equilibrium branch; a point of a cycle branch; or a
         user orbit sampled over one period, ``t`` (m,) and ``X`` (m, n), e.g. from a
-        simulation, at ``sys.params``.
+        simulation, at ``sys.params``.  From a period doubling ("PD") of a cycle
+        branch the period-doubled branch starts (period twice that at the point,
+        on twice its mesh intervals, along the critical Floquet eigenfunction);
+        from a branch point of cycles ("BP") the other branch through it starts,
+        both ways.
     name : str
         The continuation parameter.
     bounds : (lo, hi)
@@ -96,6 +102,9 @@ def cycles(
         From a Hopf point the branch runs away from it; otherwise both ways.
     user_points : dict, optional
         ``{name: [v, ...]}`` parameter values to land on (kind "UZ").
+    switch : bool, optional
+        False continues the family of the PD or BP point itself instead of
+        switching to the branch it starts.
     settings : ContinuationSettings, optional
         Step control, Newton, detection and the collocation mesh (``ntst``
         intervals of ``ncol`` collocation points, re-distributed every ``adapt``
@@ -155,6 +164,48 @@ def cycles(
             opts.ds = float(amplitude)
         direction = direction or "+"
         recs, why, prob = both_ways(make, start_fn, opts, direction)
+        return _branch(sys, pm, recs, why, made)
+
+    if not isinstance(switch, bool):
+        raise ContinuationError(f"switch must be True or False, got {switch!r}")
+    if isinstance(start, SpecialPoint) and start.kind == "PD" and switch:
+        tau2, U2, V2, T2 = period_doubled_start(sys, pm, start)
+
+        def make_pd() -> CycleProblem:
+            N2 = tau2.size - 1
+            return _limit(CycleProblem(sys, pm, N2, ncol, tau2, T2, ups, adapt), max_period, made)
+
+        def start_pd(prob: CycleProblem) -> Rec:
+            y0 = prob.pack(U2, T2, np.zeros(1))
+            t0 = np.concatenate([V2.ravel(), [0.0, 0.0]])
+            return switch_record(prob, y0, t0, "PD")
+
+        if ncol != start.data["orbit"].col.m:
+            raise ContinuationError(
+                f"a period-doubled branch keeps the PD orbit's ncol = "
+                f"{start.data['orbit'].col.m}; got ncol = {ncol}"
+            )
+        if amplitude is not None:
+            opts.ds = float(amplitude)
+        recs, why, prob = both_ways(make_pd, start_pd, opts, direction or "+")
+        return _branch(sys, pm, recs, why, made)
+
+    if isinstance(start, SpecialPoint) and start.kind == "BP" and switch:
+        prob_bp, y_bp, phi = branch_point_direction(sys, pm, start)
+        orb_bp = start.data["orbit"]
+
+        def make_bp() -> CycleProblem:
+            prob = CycleProblem(sys, pm, orb_bp.col.N, orb_bp.col.m, orb_bp.tau, orb_bp.T, ups,
+                                adapt)  # fmt: skip
+            return _limit(prob, max_period, made)
+
+        def start_bp(prob: CycleProblem) -> Rec:
+            prob.set_reference(y_bp)
+            return switch_record(prob, y_bp, phi, "BP")
+
+        if amplitude is not None:
+            opts.ds = float(amplitude)
+        recs, why, prob = both_ways(make_bp, start_bp, opts, direction or "both")
         return _branch(sys, pm, recs, why, made)
 
     if isinstance(start, SpecialPoint):
@@ -242,14 +293,7 @@ def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str, made=()) -> Branch:
         orb = d["orbit"]
         s = r.y[-k:]
         p = pm.values(s)
-        row = dict(p)
-        row.update(zip(sys.states, orb.U[0], strict=True))
-        row["period"] = d["period"]
-        for j, st in enumerate(sys.states):
-            row[f"max_{st}"] = d["max"][j]
-            row[f"min_{st}"] = d["min"][j]
-        row["stable"] = d["stable"]
-        row["residual"] = d["residual"]
+        row = cycle_row(sys.states, p, d)
         row["newton_iterations"] = r.nit
         row["trivial_multiplier_error"] = d["trivial"]
         row["special"] = r.kind

@@ -28,6 +28,14 @@ MARKERS: dict[str, dict] = {
     "BT": dict(marker="X", ms=8, mfc="k", mec="k"),
     "ZH": dict(marker="h", ms=8, mfc="white", mec="k"),
     "CP": dict(marker="P", ms=8, mfc="k", mec="k"),
+    "LPPD": dict(marker="<", ms=8, mfc="white", mec="k"),
+    "PDNS": dict(marker=">", ms=8, mfc="white", mec="k"),
+    "LPNS": dict(marker="d", ms=8, mfc="k", mec="k"),
+    "NSNS": dict(marker="8", ms=8, mfc="k", mec="k"),
+    "R1": dict(marker="1", ms=10, mfc="k", mec="k"),
+    "R2": dict(marker="2", ms=10, mfc="k", mec="k"),
+    "R3": dict(marker="3", ms=10, mfc="k", mec="k"),
+    "R4": dict(marker="4", ms=10, mfc="k", mec="k"),
     "UZ": dict(marker=".", ms=6, mfc="k", mec="k"),
 }
 
