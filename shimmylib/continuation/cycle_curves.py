@@ -33,7 +33,7 @@ from ._systems import Params
 from .branch import Branch, SpecialPoint
 from .collocation import Orbit
 from .curves import _setup
-from .cycle_linear import boundary_operator, form_gradient, null_vectors
+from .cycle_linear import bordered_operator, boundary_operator, form_gradient, null_vectors
 from .cycle_problem import CycleProblem, cycle_row, split_multipliers
 from .ode import ODE, ContinuationError
 from .settings import CYCLE_FOLD_CURVE, ContinuationSettings, resolve
@@ -41,11 +41,10 @@ from .settings import CYCLE_FOLD_CURVE, ContinuationSettings, resolve
 __all__ = ["period_doubling_curve", "torus_curve", "PDCurveProblem", "NSCurveProblem"]
 
 
-def _bordered_solve(A: sp.spmatrix, b: np.ndarray, c: np.ndarray):
+def _bordered_solve(M: sp.csc_matrix):
     """v, g, w of [[A, b], [c^T, 0]] [v; g] = e and its transpose (plain, not conjugate)."""
-    m = A.shape[0]
-    M = sp.bmat([[A, sp.csc_matrix(b.reshape(-1, 1))], [sp.csr_matrix(c.reshape(1, -1)), None]])
-    lu = spla.splu(sp.csc_matrix(M))
+    m = M.shape[0] - 1
+    lu = spla.splu(M)
     e = np.zeros(m + 1, dtype=M.dtype)
     e[-1] = 1.0
     vg = lu.solve(e)
@@ -93,7 +92,14 @@ class _CycleCurve(CycleProblem):
         U = y[:nu].reshape(self.col.nnodes, self.n)
         return U, self.T0 * y[nu], y[nu + 1 : nu + 1 + self.npar]
 
-    def operator(self, y: np.ndarray) -> sp.csc_matrix:
+    def operator(self, y: np.ndarray, blk: np.ndarray | None = None) -> sp.csc_matrix:
+        """The bordered singular operator at y."""
+        if blk is None:
+            blk = self._eval(y, True)[7]
+        return bordered_operator(self.col, blk, self.critical(y), self.b, self.c)
+
+    def critical(self, y: np.ndarray) -> complex:
+        """The critical multiplier the operator is singular for."""
         raise NotImplementedError
 
     def _solve(self, y: np.ndarray, blk: np.ndarray | None = None):
@@ -101,7 +107,7 @@ class _CycleCurve(CycleProblem):
         residual and the matrix at the same point)."""
         key = (y.tobytes(), self.b.tobytes(), self.c.tobytes())
         if getattr(self, "_solved", None) is None or self._solved[0] != key:
-            self._solved = (key, _bordered_solve(self.operator(y, blk), self.b, self.c))
+            self._solved = (key, _bordered_solve(self.operator(y, blk)))
         return self._solved[1]
 
     def _g(self, y: np.ndarray):
@@ -170,10 +176,8 @@ class PDCurveProblem(_CycleCurve):
             Event("PDNS", "pair_count", "pair", mode="count"),
         ]
 
-    def operator(self, y: np.ndarray, blk: np.ndarray | None = None) -> sp.csc_matrix:
-        if blk is None:
-            blk = self._eval(y, True)[7]
-        return boundary_operator(self.col, blk, -1.0)
+    def critical(self, y: np.ndarray) -> float:
+        return -1.0
 
     def _g_rows(self, g: complex) -> np.ndarray:
         return np.array([float(np.real(g))])
@@ -212,10 +216,8 @@ class NSCurveProblem(_CycleCurve):
     def pack_theta(self, U: np.ndarray, T: float, s: np.ndarray, theta: float) -> np.ndarray:
         return np.concatenate([self.pack(U, T, s), [theta]])
 
-    def operator(self, y: np.ndarray, blk: np.ndarray | None = None) -> sp.csc_matrix:
-        if blk is None:
-            blk = self._eval(y, True)[7]
-        return boundary_operator(self.col, blk, complex(np.exp(1j * y[-1])))
+    def critical(self, y: np.ndarray) -> complex:
+        return complex(np.exp(1j * y[-1]))
 
     def _g_rows(self, g: complex) -> np.ndarray:
         return np.array([g.real, g.imag])

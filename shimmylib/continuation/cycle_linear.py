@@ -16,18 +16,40 @@ import scipy.sparse.linalg as spla
 
 from .collocation import Collocation
 
-__all__ = ["boundary_operator", "null_vectors", "form_gradient"]
+__all__ = ["boundary_operator", "bordered_operator", "null_vectors", "form_gradient"]
+
+
+def _triplets(col: Collocation, blk: np.ndarray, mu: complex):
+    n, nc, last = col.n, col.ncoll, (col.nnodes - 1) * col.n
+    ia = np.arange(n)
+    dtype = complex if isinstance(mu, complex) or np.iscomplexobj(mu) else float
+    rows = [col.blk_rows, nc + ia, nc + ia]
+    cols = [col.blk_cols, last + ia, ia]
+    vals = [blk.ravel().astype(dtype, copy=False), np.ones(n, dtype), np.full(n, -mu, dtype)]
+    return rows, cols, vals
 
 
 def boundary_operator(col: Collocation, blk: np.ndarray, mu: complex) -> sp.csc_matrix:
     """The nu x nu matrix [collocation blocks; v(1) - mu v(0)] (complex if mu is)."""
-    n, nc, last = col.n, col.ncoll, (col.nnodes - 1) * col.n
-    ia = np.arange(n)
-    rows = np.concatenate([col.blk_rows, nc + ia, nc + ia])
-    cols = np.concatenate([col.blk_cols, last + ia, ia])
-    dtype = complex if np.iscomplexobj(mu) or isinstance(mu, complex) else float
-    vals = np.concatenate([blk.ravel().astype(dtype), np.ones(n, dtype), np.full(n, -mu, dtype)])
-    return sp.csc_matrix((vals, (rows, cols)), shape=(col.nu, col.nu))
+    rows, cols, vals = _triplets(col, blk, mu)
+    return sp.csc_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(col.nu, col.nu)
+    )
+
+
+def bordered_operator(
+    col: Collocation, blk: np.ndarray, mu: complex, b: np.ndarray, c: np.ndarray
+) -> sp.csc_matrix:
+    """[[A, b], [c^T, 0]] with A the boundary operator, assembled in one go."""
+    rows, cols, vals = _triplets(col, blk, mu)
+    nu, ar = col.nu, np.arange(col.nu)
+    rows += [ar, np.full(nu, nu)]
+    cols += [np.full(nu, nu), ar]
+    vals += [b, c]
+    return sp.csc_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(nu + 1, nu + 1),
+    )
 
 
 def null_vectors(A: sp.spmatrix, iterations: int = 3, seed: int = 0) -> tuple[np.ndarray, ...]:
