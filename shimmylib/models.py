@@ -32,7 +32,7 @@ from .parameters import (
     load_parameters,
 )
 from .symbolic.damping import StructureError
-from .symbolic.nonlinear import TYRE_MODELS
+from .symbolic.names import TYRE_MODELS
 from .symbolic.numeric import load_numeric
 from .tyres.protocol import INPUT_NAMES
 

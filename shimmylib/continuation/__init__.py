@@ -43,13 +43,40 @@ Conventions
   complex-safe; complex numbers never reach a user's ``jac`` or ``jac_p``.
 """
 
-from .branch import KINDS, Branch, IncompleteBranchWarning, SpecialPoint
-from .curves import cycle_fold_curve, fold_curve, hopf_curve
-from .cycle_curves import period_doubling_curve, torus_curve
-from .cycles import cycles
-from .equilibria import equilibria
-from .ode import ODE, ContinuationError
-from .settings import CURVES, CYCLE_FOLD_CURVE, CYCLES, EQUILIBRIA, ContinuationSettings
+import importlib
+from typing import TYPE_CHECKING
+
+# Loaded on first use: a model needs ODE alone, and the branch machinery brings
+# pandas and scipy.sparse, which every notebook kernel would otherwise pay for.
+_LAZY = {
+    "ODE": ".ode",
+    "ContinuationError": ".ode",
+    "Branch": ".branch",
+    "IncompleteBranchWarning": ".branch",
+    "SpecialPoint": ".branch",
+    "KINDS": ".branch",
+    "ContinuationSettings": ".settings",
+    "EQUILIBRIA": ".settings",
+    "CYCLES": ".settings",
+    "CURVES": ".settings",
+    "CYCLE_FOLD_CURVE": ".settings",
+    "equilibria": ".equilibria",
+    "cycles": ".cycles",
+    "hopf_curve": ".curves",
+    "fold_curve": ".curves",
+    "cycle_fold_curve": ".curves",
+    "period_doubling_curve": ".cycle_curves",
+    "torus_curve": ".cycle_curves",
+}
+
+if TYPE_CHECKING:  # for type checkers and editors: the same names, eagerly
+    from .branch import KINDS, Branch, IncompleteBranchWarning, SpecialPoint
+    from .curves import cycle_fold_curve, fold_curve, hopf_curve
+    from .cycle_curves import period_doubling_curve, torus_curve
+    from .cycles import cycles
+    from .equilibria import equilibria
+    from .ode import ODE, ContinuationError
+    from .settings import CURVES, CYCLE_FOLD_CURVE, CYCLES, EQUILIBRIA, ContinuationSettings
 
 __all__ = [
     "ODE",
@@ -71,3 +98,15 @@ __all__ = [
     "period_doubling_curve",
     "torus_curve",
 ]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

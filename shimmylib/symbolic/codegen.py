@@ -1,19 +1,11 @@
-"""From sympy expressions to plain numpy code, cached on disk.
+"""Generated numpy code, cached on disk.
 
-Three pieces:
-
-* :func:`reverse_gradient` differentiates a set of expressions through their
-  common-subexpression graph (reverse-mode automatic differentiation on the
-  ``sympy.cse`` form). The Magic Formula with turn slip has hundreds of shared
-  intermediates; differentiating the expanded tree with ``sympy.diff`` takes
-  tens of seconds, the graph takes well under one.
-* :func:`render_function` prints a :class:`Program` (assignments, then output
-  arrays) as the source of one numpy function ``name(X, P)``. ``X`` holds
-  states (first axis) and may carry any trailing batch shape; ``P`` is a 1-D
-  vector of parameter values. Outputs are arrays of shape ``out_shape + batch``.
-* :func:`load_module` keeps generated modules in a cache folder under a hash
-  key. The folder is ``$SHIMMYLIB_CACHE`` if set, else ``~/.cache/shimmylib``;
-  a fresh environment regenerates on first use.
+:func:`load_module` keeps generated modules in a cache folder under a hash
+key. The folder is ``$SHIMMYLIB_CACHE`` if set, else ``~/.cache/shimmylib``;
+a fresh environment regenerates on first use. The code is made from sympy
+expressions by :mod:`.program` (:func:`reverse_gradient`,
+:func:`render_function`; re-exported here on first use). This module does not
+import sympy, so that a model whose code is in the cache is built without it.
 
 The cache checks itself. Each file records its key in the first line and ends
 with a trailer line, written last, holding the SHA-256 of everything above it.
@@ -31,7 +23,10 @@ memory, with one :class:`CacheWarning` per folder and process.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
+import importlib
+import importlib.metadata
 import importlib.util
 import linecache
 import os
@@ -39,13 +34,13 @@ import re
 import sys
 import tempfile
 import warnings
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from types import CodeType, ModuleType
+from typing import TYPE_CHECKING
 
-import sympy as sp
-from sympy.printing.numpy import NumPyPrinter
+if TYPE_CHECKING:
+    from .program import Program, render_function, reverse_gradient
 
 __all__ = [
     "CODEGEN_VERSION",
@@ -61,193 +56,14 @@ __all__ = [
 #: bump when the printed code changes meaning; part of every cache key
 CODEGEN_VERSION = "1"
 
-
-class RSqrt0(sp.Function):
-    """``1/sqrt(x)`` for ``x > 0`` and 0 at ``x = 0``.
-
-    Stands for the derivative factor of ``sqrt`` inside generated gradients:
-    the derivative of ``c * sqrt(|phi|)`` at ``phi = 0`` is ``0 * inf`` when
-    ``c = 0`` (the thesis tyre has p_Dyphi4 = 0); it is taken as 0.
-    """
-
-    nargs = 1
+#: the sympy side of code generation, defined in .program and imported when first asked for
+_FROM_PROGRAM = ("Program", "render_function", "reverse_gradient")
 
 
-class _Printer(NumPyPrinter):
-    def __init__(self) -> None:
-        super().__init__({"fully_qualified_modules": True, "allow_unknown_functions": False})
-
-    def _print_RSqrt0(self, expr: sp.Expr) -> str:
-        a = self._print(expr.args[0])
-        return f"_rsqrt0({a})"
-
-    def _print_Abs(self, expr: sp.Expr) -> str:
-        return f"numpy.abs({self._print(expr.args[0])})"
-
-    def _print_sign(self, expr: sp.Expr) -> str:
-        return f"numpy.sign({self._print(expr.args[0])})"
-
-
-_PRINTER = _Printer()
-
-
-def _print(expr: sp.Expr) -> str:
-    return _PRINTER.doprint(expr)
-
-
-@dataclass
-class Program:
-    """Straight-line code: ``assignments`` then ``outputs``.
-
-    Attributes
-    ----------
-    assignments : list of (Symbol, Expr)
-        Intermediates in evaluation order.
-    outputs : dict name -> (shape, {index: Expr})
-        Arrays to return, sparse: entries not given are zero.
-    """
-
-    assignments: list[tuple[sp.Symbol, sp.Expr]] = field(default_factory=list)
-    outputs: dict[str, tuple[tuple[int, ...], dict[tuple[int, ...], sp.Expr]]] = field(
-        default_factory=dict
-    )
-
-
-def dense_program(arrays: Mapping[str, sp.Matrix | Sequence], prefix: str = "c") -> Program:
-    """A :class:`Program` for several arrays with their shared subexpressions.
-
-    ``arrays`` maps an output name to a sympy Matrix (2-D) or a flat sequence
-    of expressions (1-D).
-    """
-    flat: list[sp.Expr] = []
-    layout: list[tuple[str, tuple[int, ...], tuple[int, ...]]] = []
-    shapes: dict[str, tuple[int, ...]] = {}
-    for name, arr in arrays.items():
-        if isinstance(arr, sp.MatrixBase):
-            shape = (arr.rows, arr.cols)
-            items = [((i, j), arr[i, j]) for i in range(arr.rows) for j in range(arr.cols)]
-        else:
-            arr = list(arr)
-            shape = (len(arr),)
-            items = [((i,), e) for i, e in enumerate(arr)]
-        shapes[name] = shape
-        for idx, e in items:
-            e = sp.sympify(e)
-            if e != 0:
-                flat.append(e)
-                layout.append((name, shape, idx))
-    reps, reds = sp.cse(flat, symbols=sp.numbered_symbols(f"_{prefix}", real=True), order="none")
-    prog = Program(assignments=list(reps))
-    prog.outputs = {name: (shape, {}) for name, shape in shapes.items()}
-    for (name, _shape, idx), e in zip(layout, reds, strict=True):
-        prog.outputs[name][1][idx] = e
-    return prog
-
-
-def reverse_gradient(
-    exprs: Sequence[sp.Expr], wrt: Sequence[sp.Symbol], prefix: str = "g"
-) -> tuple[Program, list[list[sp.Expr]]]:
-    """Values and exact gradients of ``exprs`` with respect to ``wrt``.
-
-    The expressions are first reduced to their common-subexpression graph;
-    each gradient is then accumulated backwards through the graph (reverse
-    mode), one small ``diff`` per edge.
-
-    Returns
-    -------
-    program : Program
-        Assignments that compute every intermediate and adjoint.
-    (values, grads) : the value expressions (``len(exprs)``) and a nested list
-        ``grads[k][j] = d exprs[k] / d wrt[j]`` in terms of the assignments.
-    """
-    reps, reds = sp.cse(
-        list(exprs), symbols=sp.numbered_symbols(f"_{prefix}v", real=True), order="none"
-    )
-    rep_syms = [s for s, _ in reps]
-    rep_set = set(rep_syms)
-    wrt = list(wrt)
-    wrt_set = set(wrt)
-    assignments: list[tuple[sp.Symbol, sp.Expr]] = list(reps)
-    grads: list[list[sp.Expr]] = []
-    adj_names = sp.numbered_symbols(f"_{prefix}a", real=True)
-
-    def parts(e: sp.Expr) -> dict[sp.Symbol, sp.Expr]:
-        out = {}
-        for s in e.free_symbols:
-            if s in rep_set or s in wrt_set:
-                d = _safe_diff(e, s)
-                if d != 0:
-                    out[s] = d
-        return out
-
-    node_parts = {s: parts(e) for s, e in reps}
-    for red in reds:
-        contrib: dict[sp.Symbol, list[sp.Expr]] = {}
-        for s, d in parts(red).items():
-            contrib.setdefault(s, []).append(d)
-        for s in reversed(rep_syms):
-            terms = contrib.pop(s, None)
-            if not terms:
-                continue
-            a = next(adj_names)
-            assignments.append((a, sp.Add(*terms)))
-            for u, d in node_parts[s].items():
-                contrib.setdefault(u, []).append(a * d)
-        grads.append([sp.Add(*contrib.get(v, [])) for v in wrt])
-    return Program(assignments=assignments), [list(reds), *grads]
-
-
-def _safe_diff(e: sp.Expr, s: sp.Symbol) -> sp.Expr:
-    d = sp.diff(e, s)
-    # 1/sqrt(u) from d sqrt(u): 0 where u = 0 (see RSqrt0)
-    return d.replace(
-        lambda x: isinstance(x, sp.Pow) and x.exp == sp.Rational(-1, 2) and not x.base.is_positive,
-        lambda x: RSqrt0(x.base),
-    )
-
-
-def render_function(
-    name: str,
-    states: Sequence[sp.Symbol],
-    params: Sequence[sp.Symbol],
-    program: Program,
-    doc: str = "",
-    batch_from: str = "X",
-) -> str:
-    """Source text of ``def name(X, P)`` that evaluates ``program``.
-
-    ``X[i]`` is bound to ``states[i]`` and ``P[j]`` to ``params[j]``. Returns
-    a tuple of the program's outputs in their insertion order (a single array
-    when there is one). Output arrays have shape ``out_shape + X.shape[1:]``.
-    """
-    used: set[sp.Symbol] = set()
-    for _, e in program.assignments:
-        used |= e.free_symbols
-    for _shape, entries in program.outputs.values():
-        for e in entries.values():
-            used |= sp.sympify(e).free_symbols
-    lines = [f"def {name}(X, P):"]
-    if doc:
-        lines.append(f'    """{doc}"""')
-    for i, s in enumerate(states):
-        if s in used:
-            lines.append(f"    {_print(s)} = X[{i}]")
-    for j, s in enumerate(params):
-        if s in used:
-            lines.append(f"    {_print(s)} = P[{j}]")
-    lines.append(f"    _shape = numpy.shape({batch_from})[1:]" if batch_from else "    _shape = ()")
-    for s, e in program.assignments:
-        lines.append(f"    {_print(s)} = {_print(e)}")
-    names = []
-    for oname, (shape, entries) in program.outputs.items():
-        var = f"_out_{oname}"
-        names.append(var)
-        lines.append(f"    {var} = numpy.zeros({tuple(shape)!r} + _shape)")
-        for idx, e in sorted(entries.items()):
-            ix = ", ".join(str(i) for i in idx)
-            lines.append(f"    {var}[{ix}] = {_print(e)}")
-    lines.append(f"    return {', '.join(names)}" + ("," if len(names) == 1 else ""))
-    return "\n".join(lines) + "\n"
+def __getattr__(name: str) -> object:
+    if name in _FROM_PROGRAM:
+        return getattr(importlib.import_module(".program", __package__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 MODULE_HEADER = '''"""Generated by shimmylib.symbolic.codegen; do not edit (key {key})."""
@@ -277,11 +93,22 @@ def source_hash(parts: Iterable[str | bytes]) -> str:
     """SHA-256 hex digest of the given strings (model spec, module sources, versions)."""
     h = hashlib.sha256()
     h.update(CODEGEN_VERSION.encode())
-    h.update(sp.__version__.encode())
+    h.update(_sympy_version().encode())
     for part in parts:
         h.update(part.encode() if isinstance(part, str) else part)
         h.update(b"\0")
     return h.hexdigest()
+
+
+@functools.cache
+def _sympy_version() -> str:
+    """The installed sympy's version, from its metadata: importing sympy takes seconds."""
+    try:
+        return importlib.metadata.version("sympy")
+    except importlib.metadata.PackageNotFoundError:  # a sympy on sys.path without metadata
+        import sympy
+
+        return sympy.__version__
 
 
 class CacheWarning(UserWarning):

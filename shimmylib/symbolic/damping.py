@@ -21,9 +21,12 @@ check it and shown in the book.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import scipy.linalg
-import sympy as sp
+
+if TYPE_CHECKING:
+    import sympy as sp
 
 __all__ = [
     "StructureError",
@@ -52,6 +55,8 @@ def structural_damping_symbolic(M: sp.Matrix, K: sp.Matrix, zeta: sp.Expr) -> sp
     sympy.Matrix
         ``D_s``, equal to eqs. 4.17-4.19.
     """
+    import sympy as sp  # here, not above: the models import this module for StructureError
+
     n = M.rows
     if n == 1:
         return sp.Matrix([[2 * zeta * sp.sqrt(M[0, 0] * K[0, 0])]])
@@ -94,6 +99,8 @@ def structural_damping_modal(M: np.ndarray, K: np.ndarray, zeta: float) -> np.nd
     ndarray (n, n)
         ``Phi^-T diag(2 zeta sqrt(m_i k_i)) Phi^-1``.
     """
+    import scipy.linalg  # here, not above: building a model does not call this
+
     M = np.atleast_2d(np.asarray(M, dtype=float))
     K = np.atleast_2d(np.asarray(K, dtype=float))
     check_structure(M, K)

@@ -39,6 +39,7 @@ import sympy.physics.mechanics as me
 
 from ..tyres.magic_formula import MF_PARAMETER_NAMES
 from .damping import structural_damping_symbolic
+from .names import LINEAR_TYRE_MODELS, MF_TYRE_MODELS, TYRE_MODELS
 
 __all__ = [
     "INPUT_NAMES",
@@ -52,12 +53,6 @@ __all__ = [
     "symbolic_tyre_only",
 ]
 
-#: string tyres of chapter 2 with a finite state (eqs. 2.22, 2.24): linear force element
-LINEAR_TYRE_MODELS: tuple[str, ...] = ("straight_tangent", "kluiters")
-#: Magic Formula tyres of Table 4.1
-MF_TYRE_MODELS: tuple[str, ...] = ("m", "mc", "mct", "mctr")
-#: every tyre model that is an ODE and goes on the trailing wheel
-TYRE_MODELS: tuple[str, ...] = LINEAR_TYRE_MODELS + MF_TYRE_MODELS
 INPUT_NAMES: tuple[str, ...] = ("y_w", "dy_w", "ddy_w", "psi", "dpsi", "ddpsi")
 
 _t = me.dynamicsymbols._t

@@ -21,31 +21,49 @@ The generated module (cached on disk, see :mod:`.codegen`) holds, for states
     The linearised structure ``M_L, K_L`` (trailing wheel).
 
 The chain rule is applied numerically in :mod:`shimmylib.models`.
+
+With the code in the cache, loading a model needs no sympy: the cache key
+hashes the source files of the modules that generate the code (without
+importing them), and only the functions that generate import sympy,
+:mod:`.nonlinear` and :mod:`.program`.
 """
 
 from __future__ import annotations
 
-import inspect
+import importlib.util
 from pathlib import Path
 from types import ModuleType
-
-import sympy as sp
+from typing import TYPE_CHECKING
 
 from ..tyres import magic_formula as _mf
-from . import codegen, damping, nonlinear
-from .codegen import dense_program, render_function, reverse_gradient
-from .nonlinear import T_FY, T_MZ, SymbolicModel, param
+from . import codegen
+
+if TYPE_CHECKING:
+    import sympy as sp
+
+    from .nonlinear import SymbolicModel
 
 __all__ = ["load_numeric", "model_key", "mf_symbolic"]
 
-_SOURCES = (nonlinear, damping, codegen, _mf)
+#: the modules the generated code is made from; their files are read, not imported
+_SOURCES = (
+    ".nonlinear", ".names", ".damping", ".codegen", ".program", "..tyres.magic_formula",
+    ".numeric",
+)  # fmt: skip
+
+
+def _source(name: str) -> str:
+    """The source text of module ``name`` (relative to this package), without importing it."""
+    spec = importlib.util.find_spec(name, __package__)
+    if spec is None or spec.origin is None:
+        raise ImportError(f"no source file for {name!r} in {__package__}")
+    return Path(spec.origin).read_text(encoding="utf-8")
 
 
 def model_key(kind: str, tyre: str, lateral: bool, zeta7: str) -> str:
     """Hash of the model definition: its options and the source of every module it uses."""
     parts = [f"{kind}|{tyre}|{lateral}|{zeta7}"]
-    for mod in _SOURCES + (inspect.getmodule(model_key),):
-        parts.append(Path(inspect.getfile(mod)).read_text(encoding="utf-8"))
+    parts += [_source(name) for name in _SOURCES]
     return codegen.source_hash(parts)
 
 
@@ -65,9 +83,13 @@ def mf_symbolic(variant: str, slips: list[sp.Symbol], zeta7: str = "atan") -> tu
     zeta7 : {"atan", "acos"}
         Form of the Magic Formula's zeta_7 (not read by ``"linear"``).
     """
+    import sympy as sp
+
+    from .nonlinear import param, string_stiffnesses
+
     if variant == "linear":
         aF, aM = slips
-        C_Fa, C_Ma = nonlinear.string_stiffnesses()
+        C_Fa, C_Ma = string_stiffnesses()
         return C_Fa * aF, C_Ma * aM
     P = {n: param(n) for n in _mf.MF_PARAMETER_NAMES}
     F_z = param("F_z")
@@ -82,16 +104,23 @@ def mf_symbolic(variant: str, slips: list[sp.Symbol], zeta7: str = "atan") -> tu
 
 
 def _jacobian(vec: sp.Matrix, wrt: list[sp.Symbol]) -> sp.Matrix:
-    return vec.jacobian(wrt) if wrt else sp.zeros(vec.rows, 0)
+    return vec.jacobian(wrt) if wrt else vec.zeros(vec.rows, 0)
 
 
 def _dense(name: str, X, P, arrays: dict, doc: str, prefix: str) -> str:
+    from .program import dense_program, render_function
+
     prog = dense_program(arrays, prefix=prefix)
     return render_function(name, X, P, prog, doc=doc)
 
 
 def build_source(model: SymbolicModel, zeta7: str) -> str:
     """Source text of the generated functions of ``model``."""
+    import sympy as sp
+
+    from .nonlinear import T_FY, T_MZ, param
+    from .program import dense_program, render_function, reverse_gradient
+
     params = model.parameters()
     X = model.states + list(model.inputs)
     T = [T_FY, T_MZ]
@@ -265,6 +294,8 @@ def load_numeric(kind: str, tyre: str, lateral: bool = False, zeta7: str = "atan
     stem = f"{tyre}_{kind}" + ("_lat" if lateral else "") + f"_{zeta7}"
 
     def build() -> str:
+        from . import nonlinear
+
         if kind == "trailing":
             model = nonlinear.symbolic_trailing_wheel(tyre, lateral)
         else:
