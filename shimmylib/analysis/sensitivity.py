@@ -26,7 +26,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .. import continuation as cont
-from ..continuation._systems import first_lyapunov
+from ..continuation import first_lyapunov
 from ..parameters import UnknownParameterError, closest_names
 
 __all__ = ["sensitivity", "hopf_curve_slope", "SensitivityError", "SUPPORTED_KINDS"]

@@ -248,10 +248,7 @@ def latin_hypercube(
     pandas.DataFrame
         ``n`` rows, one column per name.
     """
-    base = _base(base)
-    _check_names(bounds, base)
-    n = _count(n)
-    rng = np.random.default_rng(seed)
+    base, n, rng = _sampling(bounds, n, seed, base)
     cols = {}
     for name, rng_bounds in bounds.items():
         try:
@@ -298,15 +295,19 @@ def monte_carlo(
     pandas.DataFrame
         ``n`` rows, one column per name.
     """
-    base = _base(base)
-    _check_names(distributions, base)
-    n = _count(n)
-    rng = np.random.default_rng(seed)
+    base, n, rng = _sampling(distributions, n, seed, base)
     cols = {}
     for name, spec in distributions.items():
         dist = _distribution(name, spec).resolve(name, base[name])
         cols[name] = dist.sample(rng, n)
     return pd.DataFrame(cols)
+
+
+def _sampling(names, n, seed, base: ParameterSet | None):
+    """What every sampler checks first: the names, the count; and its generator."""
+    base = _base(base)
+    _check_names(names, base)
+    return base, _count(n), np.random.default_rng(seed)
 
 
 def _count(n) -> int:

@@ -67,9 +67,11 @@ _LAZY = {
     "cycle_fold_curve": ".curves",
     "period_doubling_curve": ".cycle_curves",
     "torus_curve": ".cycle_curves",
+    "first_lyapunov": "._systems",
 }
 
 if TYPE_CHECKING:  # for type checkers and editors: the same names, eagerly
+    from ._systems import first_lyapunov
     from .branch import KINDS, Branch, IncompleteBranchWarning, SpecialPoint
     from .curves import cycle_fold_curve, fold_curve, hopf_curve
     from .cycle_curves import period_doubling_curve, torus_curve
@@ -97,6 +99,7 @@ __all__ = [
     "cycle_fold_curve",
     "period_doubling_curve",
     "torus_curve",
+    "first_lyapunov",
 ]
 
 
