@@ -12,16 +12,67 @@ __all__ = ["NotebookFailed", "execute_notebook", "is_stripped", "strip_notebook"
 # s per cell: fails fast. No retry: a cell that times out is a failure to look at.
 # The slowest cell of the book takes about 90 s in the suite here (two pages at a
 # time on two cores; the runner prints each page's slowest cell).
-# The widget cells used to block now and then, the kernel idle and the client
-# waiting for the cell's reply: a wake-up lost on a zmq socket, as under
-# ipykernel 7's shell-channel thread (ipython/ipykernel#1554; seen here with
-# 7.4 too). The pins hold ipykernel 6.31, which reads and answers on one
-# shell stream (see environment/requirements.txt).
 DEFAULT_TIMEOUT = 180
+
+# The widget cells used to block now and then: the kernel idle, its reply already
+# sent, and the client waiting on the shell socket. The wait is an asyncio poll of
+# a zmq socket (pyzmq's edge-triggered file descriptor); its wake-up was lost, and
+# the reply was only read when the poll's timeout fired, which ends with a
+# non-blocking poll(0) that finds it: the cell then "took" exactly the cell
+# timeout (seen with ipykernel 6.31 and 7.4 alike, one widget cell in some tens
+# of runs). So the client waits in slices of POLL_SLICE seconds: a lost wake-up
+# costs at most one slice, and each one is counted and reported.
+POLL_SLICE = 1.0
 
 
 class NotebookFailed(RuntimeError):
     """A cell raised: names the notebook, the cell and the error."""
+
+
+def _sliced(channel, missed: list[float]) -> None:
+    """Make ``channel.get_msg`` wait in slices of POLL_SLICE (see above).
+
+    A message returned by a slice that ran to its end was there before the poll
+    noticed it: its wait is appended to ``missed``.
+    """
+    from queue import Empty
+
+    wait = channel.get_msg
+
+    async def get_msg(timeout: float | None = None):
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            left = POLL_SLICE if deadline is None else min(POLL_SLICE, deadline - time.monotonic())
+            t0 = time.monotonic()
+            try:
+                msg = await wait(timeout=max(left, 0.0))
+            except Empty:
+                if deadline is not None and time.monotonic() >= deadline:
+                    raise
+                continue
+            if left >= POLL_SLICE and time.monotonic() - t0 >= 0.999 * POLL_SLICE:
+                missed.append(time.monotonic() - t0)
+            return msg
+
+    channel.get_msg = get_msg
+
+
+def _client_class():
+    from nbclient import NotebookClient
+
+    class SlicedClient(NotebookClient):
+        """nbclient's client, its shell and iopub waits cut into slices."""
+
+        missed: list[float]
+
+        async def async_start_new_kernel_client(self):
+            kc = await super().async_start_new_kernel_client()
+            self.missed = []
+            _sliced(kc.shell_channel, self.missed)
+            _sliced(kc.iopub_channel, self.missed)
+            return kc
+
+    return SlicedClient
 
 
 def execute_notebook(
@@ -42,7 +93,6 @@ def execute_notebook(
     NotebookFailed
         If a cell raises or times out.
     """
-    from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError, CellTimeoutError
 
     path = Path(path)
@@ -56,7 +106,7 @@ def execute_notebook(
     def finished(cell, cell_index, **_):
         times[cell_index] = time.perf_counter() - times[cell_index]
 
-    client = NotebookClient(
+    client = _client_class()(
         nb,
         timeout=timeout,
         kernel_name="python3",
@@ -76,6 +126,10 @@ def execute_notebook(
     if times:
         slow = max(times, key=times.get)
         print(f"{path.name}: slowest cell {slow}, {times[slow]:.1f} s of the {timeout} s allowed")
+    missed = getattr(client, "missed", [])
+    if missed:
+        print(f"{path.name}: {len(missed)} message(s) read only when a {POLL_SLICE:g} s poll "
+              "ran out (lost wake-ups on the kernel's sockets)")  # fmt: skip
     if out is not None:
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)

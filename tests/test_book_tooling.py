@@ -111,3 +111,58 @@ def test_the_runner_reports_the_slowest_cell(tmp_path, capsys):
     execute_notebook(nb_path, timeout=60)
     out = capsys.readouterr().out  # cell 0 is the markdown title: the code cell is 1
     assert re.search(r"two\.ipynb: slowest cell 1, \d\.\d s of the 60 s allowed", out), out
+
+
+class _LostWakeUpChannel:
+    """A shell channel whose poll misses the wake-up of a message that arrives at
+    ``arrive`` s: like pyzmq's asyncio poll, it only finds the message when its
+    timeout fires (the final non-blocking poll), or at once if polled after."""
+
+    def __init__(self, arrive: float):
+        self.t0 = time.monotonic()
+        self.arrive = arrive
+
+    async def get_msg(self, timeout=None):
+        import asyncio
+        from queue import Empty
+
+        start = time.monotonic() - self.t0
+        if start >= self.arrive:
+            return {"msg": "reply"}
+        if timeout is None:
+            await asyncio.sleep(3600)
+        await asyncio.sleep(timeout)
+        if time.monotonic() - self.t0 >= self.arrive:
+            return {"msg": "reply"}
+        raise Empty
+
+
+def test_a_lost_wake_up_costs_one_poll_slice_and_is_counted():
+    import asyncio
+
+    from booktools import execute
+
+    ch = _LostWakeUpChannel(arrive=0.3)
+    missed: list[float] = []
+    execute._sliced(ch, missed)
+    t0 = time.monotonic()
+    msg = asyncio.run(ch.get_msg(timeout=60))
+    waited = time.monotonic() - t0
+    assert msg == {"msg": "reply"}
+    # found at the end of the first slice, not at the 60 s timeout
+    assert execute.POLL_SLICE <= waited < execute.POLL_SLICE + 0.5
+    assert len(missed) == 1
+
+
+def test_sliced_polls_still_time_out():
+    import asyncio
+    from queue import Empty
+
+    from booktools import execute
+
+    ch = _LostWakeUpChannel(arrive=1e9)
+    execute._sliced(ch, [])
+    t0 = time.monotonic()
+    with pytest.raises(Empty):
+        asyncio.run(ch.get_msg(timeout=1.5))
+    assert 1.5 <= time.monotonic() - t0 < 2.5
