@@ -29,11 +29,24 @@ class NotebookFailed(RuntimeError):
     """A cell raised: names the notebook, the cell and the error."""
 
 
+def _age(msg) -> float:
+    """Seconds since the kernel stamped ``msg`` (its header date; same machine)."""
+    from datetime import UTC, datetime
+
+    date = msg.get("header", {}).get("date") if isinstance(msg, dict) else None
+    if not isinstance(date, datetime):
+        return float("nan")
+    if date.tzinfo is None:
+        date = date.replace(tzinfo=UTC)
+    return (datetime.now(UTC) - date).total_seconds()
+
+
 def _sliced(channel, missed: list[float]) -> None:
     """Make ``channel.get_msg`` wait in slices of POLL_SLICE (see above).
 
-    A message returned by a slice that ran to its end was there before the poll
-    noticed it: its wait is appended to ``missed``.
+    A message returned by a slice that ran to its end, and sent by the kernel
+    more than half a slice before, was there before the poll noticed it: its age
+    is appended to ``missed``.
     """
     from queue import Empty
 
@@ -51,7 +64,9 @@ def _sliced(channel, missed: list[float]) -> None:
                     raise
                 continue
             if left >= POLL_SLICE and time.monotonic() - t0 >= 0.999 * POLL_SLICE:
-                missed.append(time.monotonic() - t0)
+                age = _age(msg)
+                if not age < 0.5 * POLL_SLICE:  # nan (no date) counts too
+                    missed.append(age)
             return msg
 
     channel.get_msg = get_msg
@@ -128,8 +143,9 @@ def execute_notebook(
         print(f"{path.name}: slowest cell {slow}, {times[slow]:.1f} s of the {timeout} s allowed")
     missed = getattr(client, "missed", [])
     if missed:
+        ages = ", ".join(f"{a:.2f}" for a in missed)
         print(f"{path.name}: {len(missed)} message(s) read only when a {POLL_SLICE:g} s poll "
-              "ran out (lost wake-ups on the kernel's sockets)")  # fmt: skip
+              f"ran out, {ages} s after the kernel sent them (lost wake-ups)")  # fmt: skip
     if out is not None:
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -128,13 +128,19 @@ class _LostWakeUpChannel:
 
         start = time.monotonic() - self.t0
         if start >= self.arrive:
-            return {"msg": "reply"}
+            return self._reply()
         if timeout is None:
             await asyncio.sleep(3600)
         await asyncio.sleep(timeout)
         if time.monotonic() - self.t0 >= self.arrive:
-            return {"msg": "reply"}
+            return self._reply()
         raise Empty
+
+    def _reply(self):
+        from datetime import UTC, datetime, timedelta
+
+        sent = datetime.now(UTC) - timedelta(seconds=time.monotonic() - self.t0 - self.arrive)
+        return {"msg": "reply", "header": {"date": sent}}
 
 
 def test_a_lost_wake_up_costs_one_poll_slice_and_is_counted():
@@ -148,10 +154,10 @@ def test_a_lost_wake_up_costs_one_poll_slice_and_is_counted():
     t0 = time.monotonic()
     msg = asyncio.run(ch.get_msg(timeout=60))
     waited = time.monotonic() - t0
-    assert msg == {"msg": "reply"}
+    assert msg["msg"] == "reply"
     # found at the end of the first slice, not at the 60 s timeout
     assert execute.POLL_SLICE <= waited < execute.POLL_SLICE + 0.5
-    assert len(missed) == 1
+    assert len(missed) == 1 and 0.6 < missed[0] < 1.2  # sent 0.3 s into the slice
 
 
 def test_sliced_polls_still_time_out():
