@@ -22,6 +22,7 @@ parts:
           - file: ch6/modes
           - file: ch6/stability
           - file: ch6/limit-cycle
+          - file: ch6/beyond-one-frequency
       - file: conclusions
       - file: scorecard
   - caption: Beyond the thesis

@@ -27,6 +27,7 @@ PARTS = {
             "ch6/modes",
             "ch6/stability",
             "ch6/limit-cycle",
+            "ch6/beyond-one-frequency",
             "ch6/limit-cycles",
         ],
         ["conclusions"],

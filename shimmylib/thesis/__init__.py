@@ -19,4 +19,7 @@ energy
 ch6_cycles, ch6_energy, ch6_stability
     Chapter 6 drivers (limit cycles confirmed by simulation, the energy polar
     cases of Figs. 6.4-6.6, the Hopf maps of the stability figures).
+cycle_bifurcations
+    The branches, meshes and checks of the page on period doubling and torus
+    bifurcations along the cycles of Figs. 6.15-6.17 and beyond.
 """
