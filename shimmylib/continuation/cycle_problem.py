@@ -192,6 +192,8 @@ class CycleProblem(Problem):
         self.max_period = np.inf
         # parameters of the Hopf point the branch ran into, when it did (see stop)
         self.hopf_end: dict[str, float] | None = None
+        # PD and NS crossings a finer mesh did not confirm (see refine)
+        self.artefacts: list[str] = []
 
     # ------------------------------------------------------------ layout
     def _index_params(self) -> None:
@@ -417,6 +419,8 @@ class CycleProblem(Problem):
             if abs(rest[k] + 1.0) > 1e-4:
                 return None
             rec.extra["multiplier"] = float(rest[k].real)
+            if not self._persists_on_finer_mesh(rec, kind):
+                return None
         elif kind == "BP":
             k = int(np.argmin(np.abs(rest - 1.0)))
             if abs(rest[k] - 1.0) > 1e-4:
@@ -441,7 +445,60 @@ class CycleProblem(Problem):
                 return None
             rec.extra["multiplier"] = complex(up[k])
             rec.extra["theta"] = float(np.angle(up[k]))
+            if not self._persists_on_finer_mesh(rec, kind):
+                return None
         return rec
+
+    def _persists_on_finer_mesh(self, rec: Rec, kind: str, tol: float = 1e-2) -> bool:
+        """Solve the located cycle again on twice the mesh intervals: does its critical
+        multiplier stay on the unit circle?
+
+        A fast mode the mesh does not resolve (a contact patch's lateral mode, more
+        than a hundred oscillations per shimmy period) is mapped by Gauss collocation
+        almost onto the unit circle instead of near zero, and can seem to cross it. A
+        crossing that moves away by more than ``tol`` on the finer mesh is such an
+        artefact: it is not reported, and the branch's notes say where it was.
+        """
+        if self.npar != 1:
+            return True
+        orb = rec.data["orbit"]
+        N, m, k = self.col.N, self.col.m, self.npar
+        tau = np.sort(np.concatenate([orb.tau, 0.5 * (orb.tau[1:] + orb.tau[:-1])]))
+        fine = CycleProblem(self.sys, self.pm, 2 * N, m, tau, self.T0, {}, adapt=0)
+        fine.state_scale = self.state_scale
+        fine._set_weights()
+        U = orb.col.evaluate(orb.U, orb.tau, fine.col.nodes_tau(tau))
+        U[-1] = U[0]
+        y = fine.pack(U, orb.T, rec.y[-k:])
+        e = np.zeros(fine.nvar)
+        e[-1] = 1.0  # at the located parameter
+        fine.set_reference(y)
+        for _ in range(30):
+            with np.errstate(all="ignore"):
+                dy = fine.factor(y, e).solve(-np.append(fine.residual(y), 0.0))
+            if not np.all(np.isfinite(dy)):
+                return True  # no verdict: keep the point
+            y = y + dy
+            if np.max(np.abs(dy)) <= 1e-10 * (1 + np.max(np.abs(y))):
+                break
+        else:
+            return True
+        blk = fine._eval(y, True)[7]
+        rest, _ = split_multipliers(floquet_multipliers(fine.col, blk))
+        if kind == "PD":
+            gap = float(np.min(np.abs(rest + 1.0)))
+        else:
+            up = rest[rest.imag > 1e-6]
+            gap = float(np.min(np.abs(np.abs(up) - 1.0))) if up.size else np.inf
+        rec.extra["finer_mesh_gap"] = gap
+        if gap <= tol:
+            return True
+        self.artefacts.append(
+            f"{kind} point on {N} mesh intervals at {self.describe(rec.y)} not reported: "
+            f"on {2 * N} intervals its multiplier lies {gap:.3g} off the unit circle "
+            "(an unresolved fast mode); a finer mesh (ntst) shows the branch as it is"
+        )
+        return False
 
     def after_accept(self, rec: Rec, count: int) -> Rec:
         rec = self._rescale(rec)

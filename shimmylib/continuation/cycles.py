@@ -319,5 +319,5 @@ def _branch(sys: ODE, pm: Params, recs: list[Rec], why: str, made=()) -> Branch:
         + ", ".join(f"{n} = {pm.values(r.y[-k:])[n]:.6g}" for n in pm.names)
         for r in recs
         if "note" in r.extra
-    ]
+    ] + [a for p in made for a in p.artefacts]
     return br
