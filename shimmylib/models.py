@@ -441,6 +441,10 @@ class TrailingWheel(_GeneratedModel, ODE):
         Whether this construction generated the code (cold cache).
     """
 
+    # parameters a continuation step predicts past the admissible (V < 0, k_psi < 0)
+    # shorten the step instead of ending the run
+    domain_errors = (ParameterError, StructureError)
+
     def __init__(self, tyre: str, lateral: bool, params, zeta7: str = "atan"):
         mod, generated = load_numeric("trailing", tyre, lateral, zeta7)
         self._num = _Numeric(mod, params)

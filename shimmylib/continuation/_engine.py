@@ -268,6 +268,7 @@ def _land(prob: Problem, a: Rec, b: Rec, idx: int, value: float, opts: Options) 
     den = b.y[idx] - a.y[idx]
     frac = 0.5 if den == 0 else (value - a.y[idx]) / den
     y0 = a.y + frac * (b.y - a.y)
+    y0[idx] = value  # exactly: a bound may be the edge of the system's domain
     row = np.zeros(prob.nvar)
     row[idx] = 1.0
     prob.set_reference(y0)
@@ -378,6 +379,55 @@ def _cap_at_bounds(prob: Problem, a: Rec, ds: float) -> float:
     return ds
 
 
+def _domain_errors(prob: Problem) -> tuple[type[BaseException], ...]:
+    """The exceptions of the problem's system that mean "outside its domain"."""
+    system = getattr(prob, "sys", None) or getattr(prob, "system", None)
+    return tuple(getattr(system, "domain_errors", ()))
+
+
+def _step(prob: Problem, a: Rec, yp: np.ndarray, row: np.ndarray, ds: float, a_fac, opts):
+    """Correct the prediction yp onto the branch: chord steps with the previous
+    factorisation when they converge, full Newton otherwise. (sol, chord)."""
+    prob.set_reference(yp)
+    sol, chord = None, False
+    if opts.chord and a_fac is not None:
+        ch = _chord(prob, yp, row, row @ a.y + ds, opts, a_fac)
+        if ch is not None:
+            # The tangent needs the exact Jacobian at the new point: one LU, which
+            # also gives a final (quadratically convergent) Newton polish.
+            yc, tgt = ch[0], row @ a.y + ds
+            fac = prob.factor(yc, row)
+            with np.errstate(all="ignore"):
+                yc = yc + fac.solve(-np.append(prob.residual(yc), row @ yc - tgt))
+            if np.all(np.isfinite(yc)):
+                sol, chord = (yc, ch[1] + 1, fac), True
+    if sol is None:
+        sol = correct(prob, yp, row, row @ a.y + ds, opts)
+    return sol, chord
+
+
+def _land_from_prediction(
+    prob: Problem, a: Rec, yp: np.ndarray, opts: Options
+) -> tuple[Rec, str] | None:
+    """The point on the first bound that the prediction yp passes, and the stop
+    reason; None if it passes none or the landing fails."""
+    hit = None
+    for idx, lo, hi, _name in prob.bounds:
+        for val, out in ((lo, yp[idx] < lo), (hi, yp[idx] > hi)):
+            if out and yp[idx] != a.y[idx]:
+                frac = (val - a.y[idx]) / (yp[idx] - a.y[idx])
+                if hit is None or frac < hit[0]:
+                    hit = (frac, idx, val)
+    if hit is None:
+        return None
+    try:
+        b = _land(prob, a, Rec(yp, a.t, {}), hit[1], hit[2], opts)
+    except _domain_errors(prob):
+        return None
+    name = next(n for i, _lo, _hi, n in prob.bounds if i == hit[1])
+    return (b, f"reached the bound {name} = {prob.param_value(hit[1], hit[2]):.10g}") if b else None
+
+
 def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
     """Continue from ``start`` along ``start.t``; return the points and the stop reason."""
     for idx, value, _name in prob.user_points:
@@ -401,31 +451,34 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
         row = prob.weights * a.t
         ds = _cap_at_bounds(prob, a, ds)
         yp = a.y + ds * a.t
-        prob.set_reference(yp)
-        sol, chord = None, False
-        if opts.chord and a_fac is not None:
-            ch = _chord(prob, yp, row, row @ a.y + ds, opts, a_fac)
-            if ch is not None:
-                # The tangent needs the exact Jacobian at the new point: one LU, which
-                # also gives a final (quadratically convergent) Newton polish.
-                yc, tgt = ch[0], row @ a.y + ds
-                fac = prob.factor(yc, row)
-                with np.errstate(all="ignore"):
-                    yc = yc + fac.solve(-np.append(prob.residual(yc), row @ yc - tgt))
-                if np.all(np.isfinite(yc)):
-                    sol, chord = (yc, ch[1] + 1, fac), True
-        if sol is None:
-            sol = correct(prob, yp, row, row @ a.y + ds, opts)
+        sol, chord, outside = None, False, None
+        try:
+            sol, chord = _step(prob, a, yp, row, ds, a_fac, opts)
+        except _domain_errors(prob) as exc:  # the step left the system's domain
+            outside = str(exc)
         b = None
         if sol is not None:
             y, nit, fac = sol
             t = tangent(fac, prob.weights, prob.nvar)
             if t @ row >= opts.cos_min or ds <= 2 * opts.ds_min:
                 b = Rec(y, t, prob.point_data(y, t, a.data), nit=nit)
+        edge = None
+        if b is None and outside is not None:
+            # a bound at the edge of the domain: land on it from a directly
+            landed = _land_from_prediction(prob, a, yp, opts)
+            if landed is not None:
+                b, edge = landed
+                nit, fac = b.nit, None
         if b is None:
             ds *= 0.5
             if ds < opts.ds_min:
-                why = "Newton did not converge" if sol is None else "the tangent turned too fast"
+                why = (
+                    f"the step left the system's domain: {outside}"
+                    if outside is not None
+                    else "Newton did not converge"
+                    if sol is None
+                    else "the tangent turned too fast"
+                )
                 return recs, (
                     f"step size fell below ds_min = {opts.ds_min:g} ({why}) at {prob.describe(a.y)}"
                 )
@@ -438,7 +491,7 @@ def run(prob: Problem, start: Rec, opts: Options) -> tuple[list[Rec], str]:
                     frac = (val - a.y[idx]) / (b.y[idx] - a.y[idx])
                     if hit is None or frac < hit[0]:
                         hit = (frac, idx, val, name)
-        stop = None
+        stop = edge
         if hit is not None:
             land = _land(prob, a, b, hit[1], hit[2], opts)
             if land is None:

@@ -65,6 +65,11 @@ class ODE:
     and :meth:`jac_batch` instead of passing callables.
     """
 
+    #: Exceptions that f and its derivatives raise for parameters or states outside
+    #: the system's domain (a negative speed or stiffness): during a continuation
+    #: step they mean "step too long", so the step is shortened, not the run ended.
+    domain_errors: tuple[type[BaseException], ...] = ()
+
     def __init__(
         self,
         f: Callable | None = None,
@@ -78,7 +83,16 @@ class ODE:
         n: int | None = None,
         vectorize: bool = True,
         check_jacobian: bool = False,
+        domain_errors: tuple[type[BaseException], ...] | None = None,
     ) -> None:
+        if domain_errors is not None:
+            if not isinstance(domain_errors, tuple) or not all(
+                isinstance(e, type) and issubclass(e, Exception) for e in domain_errors
+            ):
+                raise ContinuationError(
+                    f"domain_errors must be a tuple of exception classes, not {domain_errors!r}"
+                )
+            self.domain_errors = domain_errors
         if f is None and type(self).f is ODE.f:
             raise ContinuationError("ODE needs a right-hand side f(x, p)")
         if f is not None and not callable(f):

@@ -190,3 +190,33 @@ def test_l1_with_quadratic_terms_against_planar_formula():
     eq = cont.equilibria(cont.ODE(f, {"mu": -0.1}), [0.0, 0.0], "mu", (-0.1, 0.1))
     (h,) = eq.of_kind("H")
     assert abs(h.data["l1"] - 2 * a / w) < 1e-9 * abs(2 * a / w)
+
+
+class OutsideDomain(ValueError):
+    pass
+
+
+def test_a_step_past_the_domain_is_shortened_not_fatal():
+    """f is defined for mu >= 0 only; long steps towards the bound mu = 0 predict past
+    it: the step is shortened and the branch lands on the bound."""
+
+    def f(x, p):
+        if p["mu"] < 0:
+            raise OutsideDomain(f"mu = {p['mu']:.3g} < 0")
+        return np.array([p["mu"] + 1.0 - x[0]])
+
+    def jac(x, p):
+        return np.array([[-1.0]])
+
+    def jac_p(x, p, name):  # exact: differences across the bound would leave the domain
+        return np.array([1.0])
+
+    sys = cont.ODE(f, {"mu": 1.0}, jac=jac, jac_p=jac_p, domain_errors=(OutsideDomain,))
+    eq = cont.equilibria(sys, [2.0], "mu", (0.0, 1.0), ds=0.5, ds_max=2.0)
+    assert eq.stop_reason == "reached the bound mu = 0"
+    assert np.max(np.abs(eq.points.x0 - 1.0 - eq.points.mu)) < 1e-10
+    plain = cont.ODE(f, {"mu": 1.0}, jac=jac, jac_p=jac_p)
+    with pytest.raises(OutsideDomain):  # without it the error is the user's to see
+        cont.equilibria(plain, [2.0], "mu", (0.0, 1.0), ds=0.5, ds_max=2.0)
+    with pytest.raises(cont.ContinuationError, match="tuple of exception classes"):
+        cont.ODE(f, {"mu": 1.0}, domain_errors=OutsideDomain)
