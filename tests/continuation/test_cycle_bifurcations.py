@@ -202,3 +202,20 @@ def test_cycle_special_points_carry_their_critical_multiplier(pd_point, ns_point
     (lpc,) = lc.of_kind("LPC")
     assert abs(lpc.params["b1"] + 0.25) < 1e-8
     assert abs(lpc.data["multiplier"] - 1) < 1e-6
+
+
+def test_fold_ns_on_the_torus_curve():
+    """A decoupled w' = (beta - 0.05) w - w^3 puts a real multiplier exp(2 pi (beta - 0.05))
+    through +1 on the torus curve mu = beta at beta = 0.05 (fold-Neimark-Sacker)."""
+    base = torus_example()
+
+    def f(z, p):
+        return np.append(base.f(z[:4], p), (p["beta"] - 0.05) * z[4] - z[4] ** 3)
+
+    sys = cont.ODE(f, dict(base.params), states=[*base.states, "w"])
+    ns = cont.cycles(sys, unit_cycle(5), "mu", (-0.3, 0.3), ntst=10).of_kind("NS")[0]
+    tc = cont.torus_curve(sys, ns, ("mu", "beta"), {"mu": (-0.5, 0.5), "beta": (0.01, 0.1)})
+    (lpns,) = tc.of_kind("LPNS")
+    assert abs(lpns.params["beta"] - 0.05) < 1e-8 and abs(lpns.params["mu"] - 0.05) < 1e-8
+    mult = lpns.data["multipliers"]
+    assert np.sum(np.abs(mult - 1) < 1e-6) == 2  # the trivial one and the fold's
