@@ -57,6 +57,36 @@ __all__ = [
 
 DEFAULT_AUTO_DIR = Path("/tmp/auto-07p")
 
+#: AUTO constants both benchmarks start from: one continuation parameter from an
+#: equilibrium, mesh adaptation every 3 steps, exact Jacobians (JAC = 1), branch
+#: point and fold detection on; each benchmark adds NDIM, NTST, NCOL, tolerances
+#: and steps.
+COMMON_CONSTANTS: dict[str, Any] = {
+    "IPS": 1,
+    "IRS": 0,
+    "ILP": 1,
+    "ICP": [1],
+    "IAD": 3,
+    "ISP": 2,
+    "ISW": 1,
+    "IPLT": 0,
+    "NBC": 0,
+    "NINT": 0,
+    "NMX": 1000,
+    "MXBF": 10,
+    "IID": 2,
+    "ITMX": 8,
+    "ITNW": 7,
+    "NWTN": 3,
+    "JAC": 1,
+    "EPSS": 1e-8,
+    "DS": 0.01,
+    "IADS": 1,
+    "NPAR": 11,
+    "THL": {11: 0.0},
+    "THU": {},
+}
+
 #: AUTO's point type names by ``MOD(TY, 10)`` (Fortran MOD: the sign of TY is kept):
 #: 1 BP, 2 LP, 3 HB, 4 regular output, -4 UZ, 5 LP of cycles, 6 BP of cycles,
 #: 7 PD, 8 TR, 9 EP, -9 MX, -1 BT, -2 CP, -3 ZH, -5..-8 R1..R4.
