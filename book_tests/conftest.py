@@ -33,20 +33,20 @@ def html_dir(request) -> Path:
 
 
 # The slowest pages first, so that neither of the two workers is left with a long
-# one at the end (measured cold in the suite; the rest follow in name order).
+# one at the end (measured cold in the suite, 2026-12-17; the rest follow in name order).
 SLOWEST = (
-    "ch6/limit-cycle",
     "ch5/turn-slip",
     "ch6/stability",
-    "ch5/hopf-and-pitchfork",
-    "gear/your-own-gear",
+    "ch6/limit-cycle",
     "ch5/turn-slip-lateral",
     "ch5/bistability",
     "ch6/energy",
-    "ch4/nonlinear-models",
-    "ch4/rigid-ring",
-    "beyond/which-parameter-matters",
+    "ch5/hopf-and-pitchfork",
+    "ch5/contact-patch",
+    "ch6/beyond-one-frequency",
     "beyond/tolerance-atlas",
+    "gear/your-own-gear",
+    "ch4/nonlinear-models",
 )
 
 
