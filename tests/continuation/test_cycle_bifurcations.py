@@ -219,3 +219,24 @@ def test_fold_ns_on_the_torus_curve():
     assert abs(lpns.params["beta"] - 0.05) < 1e-8 and abs(lpns.params["mu"] - 0.05) < 1e-8
     mult = lpns.data["multipliers"]
     assert np.sum(np.abs(mult - 1) < 1e-6) == 2  # the trivial one and the fold's
+
+
+def test_flip_ns_on_the_pd_curve():
+    """A decoupled z' = (nu - 0.3 + 0.7 i) z - |z|^2 z puts a complex pair
+    exp(2 pi (nu - 0.3 +- 0.7 i)) through the unit circle on the PD curve at nu = 0.3."""
+    base = period_doubling_example()
+
+    def f(x, p):
+        a = p["nu"] - 0.3
+        r2 = x[5] ** 2 + x[6] ** 2
+        return np.concatenate([base.f(x[:5], p),
+                               [a * x[5] - 0.7 * x[6] - r2 * x[5],
+                                0.7 * x[5] + a * x[6] - r2 * x[6]]])  # fmt: skip
+
+    sys = cont.ODE(f, dict(base.params), states=[*base.states, "z1", "z2"])
+    pd = cont.cycles(sys, unit_cycle(7), "mu", (-0.3, 0.3), ntst=10).of_kind("PD")[0]
+    pc = cont.period_doubling_curve(sys, pd, ("mu", "nu"), {"mu": (-0.1, 0.5), "nu": (0.0, 0.45)})
+    (pdns,) = pc.of_kind("PDNS")
+    assert abs(pdns.params["nu"] - 0.3) < 1e-8 and abs(pdns.params["mu"] - 0.09) < 1e-8
+    mult = pdns.data["multipliers"]
+    assert np.min(np.abs(mult - np.exp(2j * np.pi * 0.7))) < 1e-6
