@@ -31,7 +31,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -126,6 +126,16 @@ def auto_dir() -> Path:
     Path
     """
     return Path(os.environ.get("AUTO_DIR", str(DEFAULT_AUTO_DIR)))
+
+
+def best_of(repeat: int, fn: Callable[[], Any]) -> tuple[Any, tuple[float, float]]:
+    """Run ``fn`` ``repeat`` times: its last result, the smallest wall time and its CPU time."""
+    times = []
+    for _ in range(max(1, repeat)):
+        t0, c0 = time.perf_counter(), time.process_time()
+        out = fn()
+        times.append((time.perf_counter() - t0, time.process_time() - c0))
+    return out, min(times)
 
 
 def auto_available(path: Path | None = None) -> bool:

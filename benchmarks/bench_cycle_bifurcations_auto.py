@@ -24,8 +24,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import sys  # noqa: E402
-import time  # noqa: E402
-from collections.abc import Callable  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
@@ -33,6 +31,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import auto07p  # noqa: E402
+from bench_continuation import rossler  # noqa: E402
 
 NTST, NCOL = 40, 4
 TOL = 1e-10
@@ -104,36 +103,6 @@ BASE = {
 }
 
 
-def rossler():
-    """The Roessler system as a shimmylib ODE with analytic Jacobians."""
-    from shimmylib import continuation as cont
-
-    def f(x, p):
-        return np.array([-x[1] - x[2], x[0] + p["a"] * x[1], p["b"] + x[2] * (x[0] - p["c"])])
-
-    def jac(x, p):
-        return np.array([[0.0, -1.0, -1.0], [1.0, p["a"], 0.0], [x[2], 0.0, x[0] - p["c"]]])
-
-    def jac_p(x, p, name):
-        return {
-            "a": np.array([0.0, x[1], 0.0]),
-            "b": np.array([0.0, 0.0, 1.0]),
-            "c": np.array([0.0, 0.0, -x[2]]),
-        }[name]
-
-    return cont.ODE(f, {"a": 0.05, "b": 2.0, "c": 4.0}, jac, jac_p, ["x", "y", "z"])
-
-
-def best_of(repeat: int, fn: Callable[[], Any]) -> tuple[Any, tuple[float, float]]:
-    """Run ``fn`` ``repeat`` times: its last result, the smallest wall time and its CPU time."""
-    times = []
-    for _ in range(max(1, repeat)):
-        t0, c0 = time.perf_counter(), time.process_time()
-        out = fn()
-        times.append((time.perf_counter() - t0, time.process_time() - c0))
-    return out, min(times)
-
-
 def run_auto(repeat: int) -> dict[str, Any]:
     """All AUTO runs; their results by stage."""
     with auto07p.AutoProblem("ross", ROSSLER_F90) as prob:
@@ -178,19 +147,21 @@ def run_shimmylib(repeat: int) -> dict[str, Any]:
     """All shimmylib runs; their results and wall times by stage."""
     from shimmylib import continuation as cont
 
-    sys_ = rossler()
+    sys_ = rossler(False)
     x0 = (4.0 - np.sqrt(16.0 - 4 * 0.05 * 2.0)) / 2
-    eq, t_eq = best_of(
+    eq, t_eq = auto07p.best_of(
         repeat, lambda: cont.equilibria(sys_, [x0, -x0 / 0.05, x0 / 0.05], "a", A_BOUNDS)
     )
     h = eq.of_kind("H")[0]
-    lc, t_lc = best_of(repeat, lambda: cont.cycles(sys_, h, "a", A_BOUNDS, ntst=NTST, ncol=NCOL))
+    lc, t_lc = auto07p.best_of(
+        repeat, lambda: cont.cycles(sys_, h, "a", A_BOUNDS, ntst=NTST, ncol=NCOL)
+    )
     pd = lc.of_kind("PD")[0]
-    dbl, t_dbl = best_of(
+    dbl, t_dbl = auto07p.best_of(
         repeat,
         lambda: cont.cycles(sys_, pd, "a", A_BOUNDS, ncol=NCOL, user_points={"a": [A_DOUBLED]}),
     )
-    pc, t_pc = best_of(
+    pc, t_pc = auto07p.best_of(
         repeat,
         lambda: cont.period_doubling_curve(
             sys_, pd, ("a", "c"), {"a": A_BOUNDS, "c": C_BOUNDS}, user_points={"a": list(A_CURVE)}

@@ -138,16 +138,6 @@ def check_rhs(m, f, states, psyms) -> float:
     return worst
 
 
-def best_of(repeat: int, fn: Callable[[], Any]) -> tuple[Any, tuple[float, float]]:
-    """Run ``fn`` ``repeat`` times: its last result, the smallest wall time and its CPU time."""
-    times = []
-    for _ in range(max(1, repeat)):
-        t0, c0 = time.perf_counter(), time.process_time()
-        out = fn()
-        times.append((time.perf_counter() - t0, time.process_time() - c0))
-    return out, min(times)
-
-
 def run_shimmylib(m, repeat: int) -> dict[str, Any]:
     from shimmylib import continuation as cont
 
@@ -155,11 +145,11 @@ def run_shimmylib(m, repeat: int) -> dict[str, Any]:
     x = np.zeros((len(m.states), 2))
     m.f_batch(x), m.jac_batch(x), m.jac_p_batch(x, m.params, "e")
     cont.equilibria(m, m.equilibrium, "e", E_BOUNDS, max_points=3)
-    eq, t_eq = best_of(repeat, lambda: cont.equilibria(m, m.equilibrium, "e", E_BOUNDS))
+    eq, t_eq = auto07p.best_of(repeat, lambda: cont.equilibria(m, m.equilibrium, "e", E_BOUNDS))
     h_low = min(eq.of_kind("H"), key=lambda s: abs(s.params["e"] - E_HOPF))
-    lc, t_lc = best_of(repeat, lambda: cont.cycles(m, h_low, "e", E_BOUNDS, **CYCLE_KW))
+    lc, t_lc = auto07p.best_of(repeat, lambda: cont.cycles(m, h_low, "e", E_BOUNDS, **CYCLE_KW))
     bounds = {"e": E_BOUNDS, "F_z": FZ_BOUNDS}
-    hc, t_hc = best_of(repeat, lambda: cont.hopf_curve(m, h_low, ("e", "F_z"), bounds))
+    hc, t_hc = auto07p.best_of(repeat, lambda: cont.hopf_curve(m, h_low, ("e", "F_z"), bounds))
     return {"eq": eq, "h": h_low, "lc": lc, "hc": hc,
             "times": {"eq": t_eq, "lc": t_lc, "hc": t_hc}}  # fmt: skip
 

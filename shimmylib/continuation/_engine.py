@@ -140,7 +140,8 @@ class Problem:
     def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
         raise NotImplementedError
 
-    def refine(self, kind: str, rec: Rec) -> Rec | None:
+    def refine(self, kind: str, rec: Rec, opts: Options) -> Rec | None:
+        """The located point made exact (or None to drop it); ``opts`` for any Newton."""
         return rec
 
     def skip_event(self, kind: str, a: Rec, b: Rec) -> bool:
@@ -337,7 +338,7 @@ def _events(prob: Problem, a: Rec, b: Rec, opts: Options) -> list[tuple[float, R
                 continue
             if a.kind and abs(row @ (rec.y - a.y)) < 1e-6 * abs(row @ (b.y - a.y)) + 1e-9:
                 continue  # the start point itself (e.g. a BP we switched at)
-            rec = prob.refine(ev.kind, rec)
+            rec = prob.refine(ev.kind, rec, opts)
             if rec is None:
                 continue
             rec.kind = ev.kind

@@ -29,7 +29,7 @@ from ._systems import (
 )
 from .branch import Branch, SpecialPoint
 from .collocation import Orbit
-from .cycle_problem import LPCCurveProblem, cycle_row
+from .cycle_problem import LPCCurveProblem, cycle_curve_branch
 from .ode import ODE, ContinuationError
 from .settings import CURVES, CYCLE_FOLD_CURVE, ContinuationSettings, resolve
 
@@ -434,25 +434,4 @@ def cycle_fold_curve(
         return Rec(z, t0, {})
 
     recs, why, _ = both_ways(make2, start_fn, opts, direction)
-    return _lpc_branch(sys, pm, recs, why)
-
-
-def _lpc_branch(sys, pm, recs, why) -> Branch:
-    rows, special, eigs, orbits = [], [], [], []
-    for i, r in enumerate(recs):
-        d = r.data
-        orb = d["orbit"]
-        p = pm.values(r.y[-2:])
-        row = cycle_row(sys.states, p, d)
-        row["newton_iterations"] = r.nit
-        row["special"] = r.kind
-        rows.append(row)
-        eigs.append(d["eig"])
-        orbits.append(orb)
-        if r.kind:
-            data = dict(period=d["period"], multipliers=d["eig"], orbit=orb)
-            special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i, system=sys))
-    df = pd.DataFrame(rows)
-    return Branch(
-        "LPC curve", tuple(pm.names), df, special, why, eigs, orbits, sys.states, system=sys
-    )
+    return cycle_curve_branch(sys, pm, recs, why, "LPC curve", probe)

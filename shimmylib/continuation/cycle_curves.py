@@ -24,7 +24,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-import pandas as pd
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -34,7 +33,7 @@ from .branch import Branch, SpecialPoint
 from .collocation import Orbit
 from .curves import _setup
 from .cycle_linear import bordered_operator, boundary_operator, form_gradient, null_vectors
-from .cycle_problem import CycleProblem, cycle_row, split_multipliers
+from .cycle_problem import CycleProblem, cycle_curve_branch, split_multipliers
 from .ode import ODE, ContinuationError
 from .settings import CYCLE_FOLD_CURVE, ContinuationSettings, resolve
 
@@ -341,8 +340,11 @@ def _run_curve(sys, start, names, bounds, direction, user_points, settings, over
         return Rec(z, t0, {})
 
     recs, why, _ = both_ways(make, start_fn, opts, direction)
-    curve = "PD curve" if kind == "PD" else "NS curve"
-    return _cycle_curve_branch(sys, pm, recs, why, curve, probe)
+    if kind == "PD":
+        return cycle_curve_branch(sys, pm, recs, why, "PD curve", probe, ("multiplier",))
+    return cycle_curve_branch(
+        sys, pm, recs, why, "NS curve", probe, ("multiplier", "theta", "kappa")
+    )
 
 
 def period_doubling_curve(
@@ -414,26 +416,3 @@ def torus_curve(
         R1 or R2 the curve ends (the stop reason says so).
     """
     return _run_curve(sys, start, names, bounds, direction, user_points, settings, overrides, "NS")
-
-
-def _cycle_curve_branch(sys, pm, recs, why, curve, prob) -> Branch:
-    rows, special, eigs, orbits = [], [], [], []
-    extra = ["multiplier"] + (["theta", "kappa"] if curve == "NS curve" else [])
-    for i, r in enumerate(recs):
-        d = r.data
-        orb = d["orbit"]
-        p = pm.values(prob.unpack(r.y)[2])
-        row = cycle_row(sys.states, p, d)
-        for c in extra:
-            row[c] = d[c]
-        row["newton_iterations"] = r.nit
-        row["special"] = r.kind
-        rows.append(row)
-        eigs.append(d["eig"])
-        orbits.append(orb)
-        if r.kind:
-            data = {c: d[c] for c in extra}
-            data.update(period=d["period"], multipliers=d["eig"], orbit=orb)
-            special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i, system=sys))
-    df = pd.DataFrame(rows)
-    return Branch(curve, tuple(pm.names), df, special, why, eigs, orbits, sys.states, system=sys)

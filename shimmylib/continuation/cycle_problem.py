@@ -18,11 +18,13 @@ module imports neither.
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ._engine import Event, Factor, Options, Problem, Rec, correct, tangent
 from ._systems import Params
+from .branch import Branch, SpecialPoint
 from .collocation import Collocation, Orbit
 from .cycle_linear import form_gradient
 from .ode import ODE
@@ -35,6 +37,7 @@ __all__ = [
     "floquet_multipliers",
     "split_multipliers",
     "cycle_row",
+    "cycle_curve_branch",
 ]
 
 
@@ -134,10 +137,44 @@ def cycle_row(states: list[str], params: dict, d: dict) -> dict:
     return row
 
 
+def cycle_curve_branch(sys, pm, recs, why, curve, prob, extra=()) -> Branch:
+    """The Branch of a two-parameter curve of cycle bifurcations (LPC, PD, NS): one
+    cycle row per point, with the point data named in ``extra``."""
+    rows, special, eigs, orbits = [], [], [], []
+    for i, r in enumerate(recs):
+        d = r.data
+        orb = d["orbit"]
+        p = pm.values(prob.unpack(r.y)[2])
+        row = cycle_row(sys.states, p, d)
+        row.update({c: d[c] for c in extra})
+        row["newton_iterations"] = r.nit
+        row["special"] = r.kind
+        rows.append(row)
+        eigs.append(d["eig"])
+        orbits.append(orb)
+        if r.kind:
+            data = {c: d[c] for c in extra}
+            data.update(period=d["period"], multipliers=d["eig"], orbit=orb)
+            special.append(SpecialPoint(r.kind, dict(p), orb.U[0].copy(), data, i, system=sys))
+    return Branch(
+        curve, tuple(pm.names), pd.DataFrame(rows), special, why, eigs, orbits, sys.states,
+        system=sys,
+    )  # fmt: skip
+
+
 def split_multipliers(mu: np.ndarray) -> tuple[np.ndarray, float]:
     """Remove the trivial multiplier (nearest 1); return the rest and its distance to 1."""
     k = int(np.argmin(np.abs(mu - 1.0)))
     return np.delete(mu, k), float(abs(mu[k] - 1.0))
+
+
+def _halved(orb: Orbit) -> tuple[Collocation, np.ndarray, np.ndarray]:
+    """The orbit's mesh with every interval halved, and its nodal values there."""
+    tau = np.sort(np.concatenate([orb.tau, 0.5 * (orb.tau[1:] + orb.tau[:-1])]))
+    col = Collocation(orb.col.n, 2 * orb.col.N, orb.col.m)
+    U = orb.col.evaluate(orb.U, orb.tau, col.nodes_tau(tau))
+    U[-1] = U[0]
+    return col, tau, U
 
 
 # what on_stall changes, restored when the finer mesh does not converge
@@ -405,7 +442,7 @@ class CycleProblem(Problem):
         out.extra["residual_defining"] = float(np.max(np.abs(lp.residual(y))))
         return out
 
-    def refine(self, kind: str, rec: Rec) -> Rec | None:
+    def refine(self, kind: str, rec: Rec, opts: Options) -> Rec | None:
         if kind == "LPC" and self.npar == 1:
             out = self.refine_lpc(rec)
             rest, _ = split_multipliers(out.data["eig"])
@@ -419,7 +456,7 @@ class CycleProblem(Problem):
             if abs(rest[k] + 1.0) > 1e-4:
                 return None
             rec.extra["multiplier"] = float(rest[k].real)
-            if not self._persists_on_finer_mesh(rec, kind):
+            if not self._persists_on_finer_mesh(rec, kind, opts):
                 return None
         elif kind == "BP":
             k = int(np.argmin(np.abs(rest - 1.0)))
@@ -445,11 +482,13 @@ class CycleProblem(Problem):
                 return None
             rec.extra["multiplier"] = complex(up[k])
             rec.extra["theta"] = float(np.angle(up[k]))
-            if not self._persists_on_finer_mesh(rec, kind):
+            if not self._persists_on_finer_mesh(rec, kind, opts):
                 return None
         return rec
 
-    def _persists_on_finer_mesh(self, rec: Rec, kind: str, tol: float = 1e-2) -> bool:
+    def _persists_on_finer_mesh(
+        self, rec: Rec, kind: str, opts: Options, tol: float = 1e-2
+    ) -> bool:
         """Solve the located cycle again on twice the mesh intervals: does its critical
         multiplier stay on the unit circle?
 
@@ -461,28 +500,19 @@ class CycleProblem(Problem):
         """
         if self.npar != 1:
             return True
-        orb = rec.data["orbit"]
-        N, m, k = self.col.N, self.col.m, self.npar
-        tau = np.sort(np.concatenate([orb.tau, 0.5 * (orb.tau[1:] + orb.tau[:-1])]))
-        fine = CycleProblem(self.sys, self.pm, 2 * N, m, tau, self.T0, {}, adapt=0)
+        N, k = self.col.N, self.npar
+        col, tau, U = _halved(rec.data["orbit"])
+        fine = CycleProblem(self.sys, self.pm, col.N, col.m, tau, self.T0, {}, adapt=0)
         fine.state_scale = self.state_scale
         fine._set_weights()
-        U = orb.col.evaluate(orb.U, orb.tau, fine.col.nodes_tau(tau))
-        U[-1] = U[0]
-        y = fine.pack(U, orb.T, rec.y[-k:])
+        y = fine.pack(U, rec.data["orbit"].T, rec.y[-k:])
         e = np.zeros(fine.nvar)
         e[-1] = 1.0  # at the located parameter
         fine.set_reference(y)
-        for _ in range(30):
-            with np.errstate(all="ignore"):
-                dy = fine.factor(y, e).solve(-np.append(fine.residual(y), 0.0))
-            if not np.all(np.isfinite(dy)):
-                return True  # no verdict: keep the point
-            y = y + dy
-            if np.max(np.abs(dy)) <= 1e-10 * (1 + np.max(np.abs(y))):
-                break
-        else:
-            return True
+        sol = correct(fine, y, e, y[-1], opts, maxit=30)
+        if sol is None:
+            return True  # no verdict: keep the point
+        y = sol[0]
         blk = fine._eval(y, True)[7]
         rest, _ = split_multipliers(floquet_multipliers(fine.col, blk))
         if kind == "PD":
@@ -530,13 +560,9 @@ class CycleProblem(Problem):
         N = self.col.N
         if 2 * N > self.max_ntst:
             return None
-        orb = rec.data["orbit"]  # the orbit on the mesh it was computed on
         k = self.npar
         T, s = self.T0 * rec.y[-1 - k], rec.y[-k:]
-        tau = np.sort(np.concatenate([orb.tau, 0.5 * (orb.tau[1:] + orb.tau[:-1])]))
-        col = Collocation(self.n, 2 * N, self.col.m)
-        U = orb.col.evaluate(orb.U, orb.tau, col.nodes_tau(tau))
-        U[-1] = U[0]
+        col, tau, U = _halved(rec.data["orbit"])  # from the mesh it was computed on
         keep = {a: getattr(self, a, None) for a in _MESH_STATE}
         self.col, self.tau = col, tau
         self.nvar = col.nu + 1 + k

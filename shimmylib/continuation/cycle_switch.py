@@ -73,8 +73,9 @@ def period_doubled_start(
 
 def branch_point_direction(
     sys: ODE, pm: Params, point: SpecialPoint
-) -> tuple[CycleProblem, np.ndarray, np.ndarray]:
-    """The problem at a BP of cycles, its unknowns and the other branch's direction."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """The unknowns at a BP of cycles (on its orbit's mesh) and the other branch's
+    direction."""
     orb = point.data.get("orbit")
     d: dict[str, Any] | None = point.data.get("direction")
     if not isinstance(orb, Orbit) or d is None:
@@ -96,7 +97,7 @@ def branch_point_direction(
     for _ in range(3):  # inverse iteration: [[G_y], [W t1]] is singular at the point
         phi = fac.solve(phi)
         phi /= np.sqrt(phi @ (prob.weights * phi))
-    return prob, y, phi
+    return y, phi
 
 
 def switch_record(prob: CycleProblem, y: np.ndarray, t: np.ndarray, kind: str) -> Rec:

@@ -170,6 +170,11 @@ def cycles(
         raise ContinuationError(f"switch must be True or False, got {switch!r}")
     if isinstance(start, SpecialPoint) and start.kind == "PD" and switch:
         tau2, U2, V2, T2 = period_doubled_start(sys, pm, start)
+        m_pd = start.data["orbit"].col.m
+        if ncol != m_pd:
+            raise ContinuationError(
+                f"a period-doubled branch keeps the PD orbit's ncol = {m_pd}; got ncol = {ncol}"
+            )
 
         def make_pd() -> CycleProblem:
             N2 = tau2.size - 1
@@ -180,18 +185,13 @@ def cycles(
             t0 = np.concatenate([V2.ravel(), [0.0, 0.0]])
             return switch_record(prob, y0, t0, "PD")
 
-        if ncol != start.data["orbit"].col.m:
-            raise ContinuationError(
-                f"a period-doubled branch keeps the PD orbit's ncol = "
-                f"{start.data['orbit'].col.m}; got ncol = {ncol}"
-            )
         if amplitude is not None:
             opts.ds = float(amplitude)
         recs, why, prob = both_ways(make_pd, start_pd, opts, direction or "+")
         return _branch(sys, pm, recs, why, made)
 
     if isinstance(start, SpecialPoint) and start.kind == "BP" and switch:
-        prob_bp, y_bp, phi = branch_point_direction(sys, pm, start)
+        y_bp, phi = branch_point_direction(sys, pm, start)
         orb_bp = start.data["orbit"]
 
         def make_bp() -> CycleProblem:

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ._engine import Event, Factor, Problem, Rec, both_ways, correct, tangent
+from ._engine import Event, Factor, Options, Problem, Rec, both_ways, correct, tangent
 from ._systems import (
     FoldSystem,
     HopfSystem,
@@ -88,7 +88,7 @@ class EquilibriumProblem(Problem):
         return {"tests": tests, "eig": lam, "stable": bool(np.max(lam.real) < 0), "residual": res}
 
     # ------------------------------------------------------------ special points
-    def refine(self, kind: str, rec: Rec) -> Rec | None:
+    def refine(self, kind: str, rec: Rec, opts: Options) -> Rec | None:
         n = self.n
         if kind == "H":
             he = hopf_eigen(self.full_jac(rec.y)[:, :n])

@@ -16,22 +16,10 @@ from shimmylib.continuation.examples import period_doubling_example, torus_examp
 TWO_PI = 2 * np.pi
 
 
-def pd_system() -> cont.ODE:
-    return period_doubling_example()
-
-
-def ns_system() -> cont.ODE:
-    return torus_example()
-
-
-def unit_orbit(n_extra: int):
-    return unit_cycle(2 + n_extra)
-
-
 @pytest.fixture(scope="module")
 def pd_point():
-    sys = pd_system().replace(nu=0.3)
-    lc = cont.cycles(sys, unit_orbit(3), "mu", (-0.3, 0.3), ntst=10)
+    sys = period_doubling_example().replace(nu=0.3)
+    lc = cont.cycles(sys, unit_cycle(5), "mu", (-0.3, 0.3), ntst=10)
     (pd,) = lc.of_kind("PD")
     return sys, lc, pd
 
@@ -42,7 +30,7 @@ def test_pd_point_exact_and_under_refinement(pd_point):
     assert abs(pd.data["multiplier"] + 1) < 1e-8
     assert np.min(np.abs(pd.data["multipliers"] + 1)) < 1e-8
     for ntst in (5, 20):
-        lc2 = cont.cycles(sys, unit_orbit(3), "mu", (-0.3, 0.3), ntst=ntst)
+        lc2 = cont.cycles(sys, unit_cycle(5), "mu", (-0.3, 0.3), ntst=ntst)
         (pd2,) = lc2.of_kind("PD")
         assert abs(pd2.params["mu"] - 0.09) < 1e-8
 
@@ -96,8 +84,8 @@ def test_pd_curve_and_fold_flip(pd_point):
 
 @pytest.fixture(scope="module")
 def ns_point():
-    sys = ns_system()
-    lc = cont.cycles(sys, unit_orbit(2), "mu", (-0.3, 0.3), ntst=10)
+    sys = torus_example()
+    lc = cont.cycles(sys, unit_cycle(4), "mu", (-0.3, 0.3), ntst=10)
     (ns,) = lc.of_kind("NS")
     return sys, lc, ns
 
@@ -130,8 +118,8 @@ def test_torus_curve_with_strong_resonances(ns_point):
 
 def test_near_resonance_crossing_reported_once():
     """beta = 1e-6: the pair crosses the unit circle 6e-3 rad from -1 (near 1:2)."""
-    sys = ns_system().replace(beta=1e-6)
-    lc = cont.cycles(sys, unit_orbit(2), "mu", (-0.3, 0.3), ntst=10)
+    sys = torus_example().replace(beta=1e-6)
+    lc = cont.cycles(sys, unit_cycle(4), "mu", (-0.3, 0.3), ntst=10)
     kinds = [s.kind for s in lc.special]
     assert kinds == ["NS"], kinds
     assert abs(lc.special[0].params["mu"] - 1e-6) < 1e-8
@@ -148,7 +136,7 @@ def branch_point_system() -> cont.ODE:
 
 def test_switch_at_branch_point_of_cycles():
     sys = branch_point_system()
-    lc = cont.cycles(sys, unit_orbit(1), "s", (-0.4, 0.4))
+    lc = cont.cycles(sys, unit_cycle(3), "s", (-0.4, 0.4))
     (bp,) = lc.of_kind("BP")
     other = cont.cycles(sys, bp, "s", (-0.4, 0.4))
     df = other.points
