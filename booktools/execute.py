@@ -7,9 +7,11 @@ from pathlib import Path
 
 import nbformat
 
+from .hang import KernelState, kernel_arguments, kernel_state
+
 __all__ = ["NotebookFailed", "execute_notebook", "is_stripped", "strip_notebook"]
 
-# s per cell: fails fast. No retry: a cell that times out is a failure to look at.
+# s per cell: fails fast. A slow cell is a failure to look at (see execute_notebook).
 # The slowest cell of the book takes about 90 s in the suite here (two pages at a
 # time on two cores; the runner prints each page's slowest cell).
 DEFAULT_TIMEOUT = 180
@@ -76,9 +78,12 @@ def _client_class():
     from nbclient import NotebookClient
 
     class SlicedClient(NotebookClient):
-        """nbclient's client, its shell and iopub waits cut into slices."""
+        """nbclient's client, its shell and iopub waits cut into slices; at a
+        cell timeout it records what the kernel was doing (``kernel_state``)."""
 
         missed: list[float]
+        stack_dump: Path
+        kernel_state: KernelState | None = None
 
         async def async_start_new_kernel_client(self):
             kc = await super().async_start_new_kernel_client()
@@ -86,6 +91,11 @@ def _client_class():
             _sliced(kc.shell_channel, self.missed)
             _sliced(kc.iopub_channel, self.missed)
             return kc
+
+        async def _async_handle_timeout(self, timeout, cell=None):
+            process = getattr(getattr(self.km, "provisioner", None), "process", None)
+            self.kernel_state = kernel_state(getattr(process, "pid", None), self.stack_dump)
+            return await super()._async_handle_timeout(timeout, cell)
 
     return SlicedClient
 
@@ -98,20 +108,50 @@ def execute_notebook(
     The executed notebook, with outputs and ipywidgets state, is written to
     ``out`` (default: nowhere). The kernel starts in the notebook's folder.
 
+    A cell that times out fails the notebook, and the failure shows what the
+    kernel was doing (its stacks and CPU use). One case alone is run again, once,
+    in a fresh kernel: the kernel was idle, running no cell, so the request or
+    the reply was lost between client and kernel. That is printed with the
+    kernel's state, never silent.
+
     Returns
     -------
     float
-        Wall time in seconds.
+        Wall time in seconds (all runs).
 
     Raises
     ------
     NotebookFailed
         If a cell raises or times out.
     """
-    from nbclient.exceptions import CellExecutionError, CellTimeoutError
-
     path = Path(path)
     t0 = time.perf_counter()
+    for attempt in (1, 2):
+        try:
+            nb = _execute_once(path, timeout)
+            break
+        except _LostCell as lost:
+            print(f"{path.name}: {lost}")
+            if attempt == 2:
+                raise NotebookFailed(f"{path}: {lost}\n(twice: the second run too)") from None
+            print(f"{path.name}: executed again in a fresh kernel (run {attempt + 1})")
+    if out is not None:
+        out = Path(out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        nbformat.write(nb, out)
+    return time.perf_counter() - t0
+
+
+class _LostCell(NotebookFailed):
+    """A cell timed out with the kernel idle: its request or reply was lost."""
+
+
+def _execute_once(path: Path, timeout: int):
+    """One run of the notebook at ``path``: the executed notebook, or an exception."""
+    import tempfile
+
+    from nbclient.exceptions import CellExecutionError, CellTimeoutError
+
     nb = nbformat.read(path, as_version=4)
     times: dict[int, float] = {}
 
@@ -121,23 +161,31 @@ def execute_notebook(
     def finished(cell, cell_index, **_):
         times[cell_index] = time.perf_counter() - times[cell_index]
 
-    client = _client_class()(
-        nb,
-        timeout=timeout,
-        kernel_name="python3",
-        resources={"metadata": {"path": str(path.parent)}},
-        store_widget_state=True,
-        record_timing=False,
-        on_cell_execute=started,
-        on_cell_executed=finished,
-    )
-    try:
-        client.execute()
-    except CellExecutionError as exc:
-        raise NotebookFailed(f"{path}: a cell failed\n{exc}") from None
-    except CellTimeoutError as exc:
-        raise NotebookFailed(f"{path}: a cell timed out after {timeout} s\n{exc}") from None
-    elapsed = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory(prefix="kernel-stacks-") as tmp:
+        dump = Path(tmp) / "stacks.txt"
+        client = _client_class()(
+            nb,
+            timeout=timeout,
+            kernel_name="python3",
+            resources={"metadata": {"path": str(path.parent)}},
+            store_widget_state=True,
+            record_timing=False,
+            on_cell_execute=started,
+            on_cell_executed=finished,
+            extra_arguments=kernel_arguments(dump),
+        )
+        client.stack_dump = dump
+        try:
+            client.execute()
+        except CellExecutionError as exc:
+            raise NotebookFailed(f"{path}: a cell failed\n{exc}") from None
+        except CellTimeoutError as exc:
+            state = client.kernel_state
+            report = state.report() if state else "kernel state at the timeout: not taken"
+            message = f"a cell timed out after {timeout} s\n{exc}\n{report}"
+            if state is not None and state.running_a_cell is False:
+                raise _LostCell(message) from None
+            raise NotebookFailed(f"{path}: {message}") from None
     if times:
         slow = max(times, key=times.get)
         print(f"{path.name}: slowest cell {slow}, {times[slow]:.1f} s of the {timeout} s allowed")
@@ -146,11 +194,7 @@ def execute_notebook(
         ages = ", ".join(f"{a:.2f}" for a in missed)
         print(f"{path.name}: {len(missed)} message(s) read only when a {POLL_SLICE:g} s poll "
               f"ran out, {ages} s after the kernel sent them (lost wake-ups)")  # fmt: skip
-    if out is not None:
-        out = Path(out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        nbformat.write(nb, out)
-    return elapsed
+    return nb
 
 
 def strip_notebook(path: str | Path) -> bool:

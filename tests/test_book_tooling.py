@@ -98,12 +98,50 @@ def test_external_load_detector(html, n):
 
 
 def test_a_cell_timeout_fails_at_once_without_a_retry(tmp_path, capsys):
+    """A slow cell fails, once, and the failure shows the kernel inside the cell."""
     nb_path = _notebook(tmp_path / "slow.ipynb", "import time; time.sleep(30)")
     t0 = time.perf_counter()
-    with pytest.raises(NotebookFailed, match="timed out after 2 s"):
+    with pytest.raises(NotebookFailed, match="timed out after 2 s") as failed:
         execute_notebook(nb_path, timeout=2)
     assert time.perf_counter() - t0 < 25  # one attempt, not two
     assert "again" not in capsys.readouterr().out
+    message = str(failed.value)
+    assert "kernel state at the timeout: inside the cell's code" in message
+    main_stack = message.split("Current thread", 1)[1]
+    assert "in run_code" in main_stack and "in <module>" in main_stack
+
+
+# The first cell makes the kernel drop the next execute request once (without a
+# reply), the way a lost message looks from the client: the kernel sits idle.
+_DROP_NEXT_REQUEST = """
+import os
+if not os.path.exists({marker!r}) or {always}:
+    open({marker!r}, "w").close()
+    _k = get_ipython().kernel
+    _handler = _k.shell_handlers["execute_request"]
+    def _drop_once(*args, **kwargs):
+        _k.shell_handlers["execute_request"] = _handler
+    _k.shell_handlers["execute_request"] = _drop_once
+"""
+
+
+def test_a_lost_request_is_reported_and_run_again_once(tmp_path, capsys):
+    marker = tmp_path / "dropped-once"
+    src = _DROP_NEXT_REQUEST.format(marker=str(marker), always=False)
+    nb_path = _notebook(tmp_path / "lost.ipynb", src, "print('second cell')")
+    execute_notebook(nb_path, out=nb_path, timeout=3)
+    out = capsys.readouterr().out
+    assert "idle, not running any cell (the request or its reply was lost)" in out
+    assert "lost.ipynb: executed again in a fresh kernel (run 2)" in out
+    executed = nbformat.read(nb_path, as_version=4)
+    assert executed.cells[2].outputs[0]["text"] == "second cell\n"
+
+
+def test_a_request_lost_twice_fails(tmp_path):
+    src = _DROP_NEXT_REQUEST.format(marker=str(tmp_path / "m"), always=True)
+    nb_path = _notebook(tmp_path / "lost.ipynb", src, "print('second cell')")
+    with pytest.raises(NotebookFailed, match="twice: the second run too"):
+        execute_notebook(nb_path, timeout=3)
 
 
 def test_the_runner_reports_the_slowest_cell(tmp_path, capsys):
