@@ -34,6 +34,7 @@ from .parameters import (
 from .symbolic.damping import StructureError
 from .symbolic.names import TYRE_MODELS
 from .symbolic.numeric import load_numeric
+from .symbolic.pointwise import pointwise
 from .tyres.protocol import INPUT_NAMES
 
 __all__ = [
@@ -366,6 +367,12 @@ def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Solve M y = b with M (n, n, *batch) and b (n, *batch) or (n, k, *batch)."""
     if M.shape[0] == 1:
         return b / (M[0, 0] if b.ndim == M.ndim - 1 else M[0])
+    if M.shape == (2, 2) and b.ndim == 1:  # one state of a two-coordinate model (simulation)
+        (a, c), (d, e) = M.tolist()
+        det = a * e - c * d
+        if det != 0.0:
+            b0, b1 = b.tolist()
+            return np.array([(e * b0 - c * b1) / det, (a * b1 - d * b0) / det])
     if M.ndim == 2:
         return np.linalg.solve(M, b)
     Mb = np.moveaxis(M, (0, 1), (-2, -1))
@@ -447,6 +454,7 @@ class TrailingWheel(_GeneratedModel, ODE):
 
     def __init__(self, tyre: str, lateral: bool, params, zeta7: str = "atan"):
         mod, generated = load_numeric("trailing", tyre, lateral, zeta7)
+        mod = pointwise(mod)  # single states on Python floats (simulation steps)
         self._num = _Numeric(mod, params)
         self._mod = mod
         self.tyre, self.lateral, self.zeta7 = tyre, lateral, zeta7
@@ -672,6 +680,7 @@ class TyreOnly(_GeneratedModel):
 
     def __init__(self, tyre: str, params, zeta7: str = "atan"):
         mod, generated = load_numeric("tyre", tyre, False, zeta7)
+        mod = pointwise(mod)
         self._mod = mod
         self._num = _Numeric(mod, params)
         self.name = tyre

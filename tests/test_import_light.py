@@ -64,7 +64,9 @@ def test_the_cache_key_covers_every_module_that_generates(builds):
     from shimmylib.symbolic import numeric
 
     hashed = {importlib.util.resolve_name(n, "shimmylib.symbolic") for n in numeric._SOURCES}
-    assert set(builds[0]["symbolic"]) <= hashed
+    # pointwise runs the generated code (on floats) and never writes any of it
+    runs_only = {"shimmylib.symbolic.pointwise"}
+    assert set(builds[0]["symbolic"]) - runs_only <= hashed
 
 
 def test_no_sympy_with_a_warm_cache(warm_build):

@@ -336,15 +336,20 @@ def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_s
     p = dict(model.params) if params is None else dict(model.params, **dict(params))
     states = list(model.states)
 
-    def rhs(t, y):
-        return model.f_batch(y.reshape(n, k, order="F"), p).ravel(order="F")
+    if k == 1:  # one run: the single-state functions (Python floats, see symbolic.pointwise)
+        rhs, jac = model.ivp_functions(p)
+    else:
+        P = model.param_vector(p)  # checked once, not at every step
 
-    def jac(t, y):
-        J = model.jac_batch(y.reshape(n, k, order="F"), p)
-        out = np.zeros((n * k, n * k))
-        for j in range(k):
-            out[j * n : (j + 1) * n, j * n : (j + 1) * n] = J[j]
-        return out
+        def rhs(t, y):
+            return model.f_batch(y.reshape(n, k, order="F"), P).ravel(order="F")
+
+        def jac(t, y):
+            J = model.jac_batch(y.reshape(n, k, order="F"), P)
+            out = np.zeros((n * k, n * k))
+            for j in range(k):
+                out[j * n : (j + 1) * n, j * n : (j + 1) * n] = J[j]
+            return out
 
     out = _solve(rhs, jac, X0.ravel(order="F"), t_span, method, None, None, rtol, atol,
                  max_step, blowup, True, watch, time_limit)  # fmt: skip

@@ -184,6 +184,7 @@ def _execute(modname: str, code: CodeType, filename: str | None) -> ModuleType:
     if filename is not None:
         module.__file__ = filename
     exec(code, module.__dict__)
+    module.__dict__["__code_object__"] = code  # run again by .pointwise on Python floats
     return module
 
 

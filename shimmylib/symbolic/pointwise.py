@@ -1,0 +1,130 @@
+"""Generated model code evaluated at one point on Python floats.
+
+The generated functions are written for numpy arrays, so that a batch of
+states (a collocation mesh, a grid of parameters) costs one call. At a single
+state, as in every step of a time simulation, each of their thousands of
+operations is then a numpy scalar operation (about 1 µs for ``numpy.arctan``
+of a scalar against 0.05 µs for ``math.atan``). :class:`PointwiseModule`
+runs the same compiled code a second time in a namespace whose ``numpy``
+holds the functions of :mod:`math`, and calls that twin whenever the state
+and the parameters are single vectors.
+
+The two are the same arithmetic: one code object, one order of operations.
+Where they could differ, the scalar twin raises instead (``math.sqrt`` of a
+negative number, a division by zero, a complex power, an overflow) and the
+call is made again by the numpy code, whose nan, inf and warnings the callers
+already handle.
+"""
+
+from __future__ import annotations
+
+import math
+from types import CodeType, ModuleType
+from typing import Any
+
+import numpy as np
+
+__all__ = ["PointwiseModule", "pointwise"]
+
+#: what a scalar evaluation may raise where numpy would return nan or inf
+_SCALAR_FAILURES = (ArithmeticError, ValueError, TypeError)
+
+
+def _shape(x) -> tuple:
+    """numpy.shape without turning a list of floats into an array first."""
+    return (len(x),) if type(x) is list else np.shape(x)
+
+
+def _sign(x: float) -> float:
+    """numpy.sign of a float: -1, 0, +1, nan for nan."""
+    return x if x != x else float((x > 0) - (x < 0))
+
+
+class _MathAsNumpy:
+    """The names the generated code calls on ``numpy``, on Python floats.
+
+    Anything else (``zeros``, ``where``, ``ndim``, ``asarray``:
+    array construction and the batch branch of ``_rsqrt0``) is numpy's own.
+    """
+
+    abs = staticmethod(abs)
+    arccos = staticmethod(math.acos)
+    arctan = staticmethod(math.atan)
+    cos = staticmethod(math.cos)
+    sin = staticmethod(math.sin)
+    sqrt = staticmethod(math.sqrt)
+    tan = staticmethod(math.tan)
+    exp = staticmethod(math.exp)
+    log = staticmethod(math.log)
+    sign = staticmethod(_sign)
+    shape = staticmethod(_shape)
+    pi = math.pi
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(np, name)
+
+
+_MATH_AS_NUMPY = _MathAsNumpy()
+
+
+def _scalar_twin(module: ModuleType, code: CodeType) -> ModuleType:
+    twin = ModuleType(module.__name__ + "_pointwise")
+    twin.__file__ = getattr(module, "__file__", None)
+    exec(code, twin.__dict__)
+    twin.__dict__["numpy"] = _MATH_AS_NUMPY  # looked up at each call: after the import
+    return twin
+
+
+def _ndim(a) -> int:
+    return a.ndim if type(a) is np.ndarray else np.ndim(a)
+
+
+def _dispatch(batched, scalar):
+    def call(X, P, *args):
+        # one state (or none) and one parameter vector: the float twin
+        if (X is None or _ndim(X) == 1) and _ndim(P) == 1:
+            try:
+                return scalar(
+                    None if X is None else X.tolist() if isinstance(X, np.ndarray) else X,
+                    P.tolist() if isinstance(P, np.ndarray) else P,
+                    *args,
+                )
+            except _SCALAR_FAILURES:
+                pass  # numpy's nan/inf semantics, below
+        return batched(X, P, *args)
+
+    call.__name__ = batched.__name__
+    call.__doc__ = batched.__doc__
+    call.__wrapped__ = batched
+    return call
+
+
+class PointwiseModule:
+    """A generated module whose functions take the float route at a single point.
+
+    Attributes that are not generated functions (``NAME``, ``STATES``, ...) are
+    the module's own. ``module`` is the numpy module itself.
+    """
+
+    def __init__(self, module: ModuleType, code: CodeType):
+        self.module = module
+        twin = _scalar_twin(module, code)
+        for name, fn in vars(module).items():
+            if callable(fn) and getattr(fn, "__module__", None) == module.__name__:
+                if not name.startswith("_"):
+                    setattr(self, name, _dispatch(fn, getattr(twin, name)))
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.module, name)
+
+    def __repr__(self) -> str:
+        return f"<PointwiseModule of {self.module.__name__}>"
+
+
+def pointwise(module: ModuleType) -> PointwiseModule:
+    """The :class:`PointwiseModule` of a module made by :func:`.codegen.load_module` (cached)."""
+    twin = module.__dict__.get("__pointwise__")
+    if twin is None:
+        twin = PointwiseModule(module, module.__dict__["__code_object__"])
+        module.__dict__["__pointwise__"] = twin
+    return twin
