@@ -40,6 +40,32 @@ def test_reverse_gradient_equals_sympy_diff():
                 assert np.isclose(g[i, j, k], float(sp.diff(e, w).subs(sub)))
 
 
+def test_gradient_shares_the_nested_calls_of_its_nodes():
+    """A call nested in a node (atan inside sin) is evaluated once for all the partials
+    that repeat it, and every assignment comes after the symbols it reads."""
+    x, y, a = sp.symbols("x y a", real=True)
+    inner = sp.atan(a * x * y + x)
+    exprs = [sp.sin(y * inner), sp.sqrt(1 + x**2) * a]  # inner occurs once: no node of its own
+    prog, (vals, *grads) = codegen.reverse_gradient(exprs, [x, y, a])
+    defined = {x, y, a}
+    for s, e in prog.assignments:
+        assert e.free_symbols <= defined, (s, e)
+        defined.add(s)
+    for g in grads:
+        for e in [*vals, *g]:
+            assert e.free_symbols <= defined
+    everything = [e for _, e in prog.assignments] + list(vals) + [e for g in grads for e in g]
+    # once in the value, once shared by its three partials (not once in each)
+    assert sum(e.count(sp.atan) for e in everything) == 2
+    sub = {x: 0.4, y: -1.3, a: 0.8}
+    env = dict(sub)
+    for s, e in prog.assignments:
+        env[s] = float(e.subs(env))
+    for i, e in enumerate(exprs):
+        for j, w in enumerate((x, y, a)):
+            assert np.isclose(float(grads[i][j].subs(env)), float(sp.diff(e, w).subs(sub)))
+
+
 def test_cache_builds_once_and_reloads(tmp_path, monkeypatch):
     monkeypatch.setenv("SHIMMYLIB_CACHE", str(tmp_path))
     calls = []

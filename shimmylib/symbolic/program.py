@@ -159,7 +159,58 @@ def reverse_gradient(
             for u, d in node_parts[s].items():
                 contrib.setdefault(u, []).append(a * d)
         grads.append([sp.Add(*contrib.get(v, [])) for v in wrt])
-    return Program(assignments=assignments), [list(reds), *grads]
+    # The local derivatives repeat the nested calls of their nodes (the atan inside a
+    # sin, differentiated, appears in every partial of that node): a second cse over
+    # the adjoints and the gradients shares them (mctr: several times fewer operations).
+    n_val = len(reps)
+    adjoints = assignments[n_val:]
+    flat = [e for _, e in adjoints] + [g for row in grads for g in row]
+    reps2, reds2 = sp.cse(flat, symbols=sp.numbered_symbols(f"_{prefix}c", real=True), order="none")
+    shared = _before_first_use(reps2, adjoints, reds2)
+    k = len(adjoints)
+    grads = [list(reds2[k + i * len(wrt) : k + (i + 1) * len(wrt)]) for i in range(len(grads))]
+    return Program(assignments=assignments[:n_val] + shared), [list(reds), *grads]
+
+
+def _before_first_use(
+    reps: list[tuple[sp.Symbol, sp.Expr]],
+    adjoints: list[tuple[sp.Symbol, sp.Expr]],
+    reduced: list[sp.Expr],
+) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """The adjoint assignments (with their ``reduced`` expressions) and the shared
+    subexpressions ``reps``, each of these placed just before its first use.
+
+    A shared subexpression holds only symbols of the expressions it was taken
+    from, so it can be evaluated wherever its first user can.
+    """
+    rep_of = dict(reps)
+    done: set[sp.Symbol] = set()
+    out: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def need(e: sp.Expr) -> None:
+        stack = [s for s in e.free_symbols if s in rep_of and s not in done]
+        # emit in cse order, each after what it uses
+        for s in sorted(stack, key=lambda s: _index(s)):
+            if s not in done:
+                need(rep_of[s])
+                done.add(s)
+                out.append((s, rep_of[s]))
+
+    for (a, _), e in zip(adjoints, reduced, strict=False):
+        need(e)
+        out.append((a, e))
+    for e in reduced[len(adjoints) :]:
+        need(e)
+    return out
+
+
+def _index(s: sp.Symbol) -> int:
+    """The number at the end of a cse symbol's name."""
+    name = s.name
+    i = len(name)
+    while i and name[i - 1].isdigit():
+        i -= 1
+    return int(name[i:] or 0)
 
 
 def _safe_diff(e: sp.Expr, s: sp.Symbol) -> sp.Expr:
