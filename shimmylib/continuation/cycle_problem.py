@@ -378,11 +378,15 @@ class CycleProblem(Problem):
             "ns_count": int(np.sum(np.abs(upper) > 1.0)),
             "ns": float(np.prod(np.abs(upper) - 1.0)) if upper.size else np.nan,
         }
+        zero = np.max(amax - amin) <= 1e-12 * (1 + np.max(np.abs(amax)))
         if any(ev.kind == "BP" for ev in self.events):
             # Undefined on the zero-amplitude orbit at a Hopf point (no phase condition).
-            zero = np.max(amax - amin) <= 1e-12 * (1 + np.max(np.abs(amax)))
             tests["bp_sign"] = np.nan if zero else self._bp_sign(y, t)
-        stable = bool(rest.size == 0 or np.max(np.abs(rest)) < 1.0)
+        # The zero-amplitude orbit at a Hopf point is the equilibrium: exp(+-i omega T) = 1
+        # is a double multiplier, and the one left after the trivial one is 1 up to
+        # rounding. Its stability is that of the other modes, not of rounding.
+        decide = split_multipliers(rest)[0] if zero and rest.size else rest
+        stable = bool(decide.size == 0 or np.max(np.abs(decide)) < 1.0)
         return {
             "tests": tests,
             "eig": mult,

@@ -36,6 +36,29 @@ def test_hopf_normal_form_cycles(a, b, w):
     assert not lc.special
 
 
+@pytest.mark.parametrize("a", [-1.0, 0.5])
+@pytest.mark.parametrize("c", [-1.0, 0.2])
+def test_the_hopf_point_of_a_cycle_branch_has_the_stability_of_its_other_modes(a, c):
+    """At zero amplitude the critical multiplier is 1 twice; the verdict is the third mode's."""
+    plane = hopf_normal_form(a, 0.3, 2.0)
+
+    def f(x, p):
+        return np.concatenate([plane.f(x[:2], p), [c * x[2]]])
+
+    def jac(x, p):
+        J = np.zeros((3, 3))
+        J[:2, :2] = plane.jac(x[:2], p)
+        J[2, 2] = c
+        return J
+
+    sys = cont.ODE(f, {"mu": -0.5}, jac, lambda x, p, name: np.array([x[0], x[1], 0.0]),
+                   states=["x", "y", "w"])  # fmt: skip
+    lc = cont.cycles(sys, hopf_start(sys), "mu", (-0.5, 0.5), max_points=6)
+    assert abs(lc.points.max_x.iloc[0]) < 1e-12  # the Hopf point itself
+    assert bool(lc.points.stable.iloc[0]) == (c < 0)
+    assert (lc.points.stable.iloc[1:] == (a < 0 and c < 0)).all()
+
+
 def test_bautin_lpc_and_stability_by_simulation():
     sys = bautin(1.0)
     eq = cont.equilibria(sys, [0.0, 0.0], "b1", (-0.5, 0.5))
