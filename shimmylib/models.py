@@ -208,7 +208,8 @@ class _Numeric:
         if missing:
             raise ParameterError(f"parameters missing for model {mod.NAME}: {', '.join(missing)}")
         self._index = {n: i for i, n in enumerate(self.param_names)}
-        self._admitted: np.ndarray | None = None  # the last vector that passed validate
+        # the latest vectors that passed validate (as bytes), oldest first
+        self._admitted: dict[bytes, None] = {}
         self.nq, self.nz, self.ns = mod.NQ, mod.NZ, mod.NS
         # the physical rule of every parameter, by its kind in data/ (see KIND_RULES)
         kinds = [ref.entry(n).kind if n in ref else "coefficient" for n in self.param_names]
@@ -250,12 +251,15 @@ class _Numeric:
         except (TypeError, ValueError):
             bad = next(n for n in self.param_names if not _is_number(p[n]))
             raise ParameterError(f"{bad} = {p[bad]!r} is not a number") from None
-        # every evaluation validates its parameters; continuation asks with the same
-        # values thousands of times, so the last admitted vector is not checked again
-        last = self._admitted
-        if last is None or last.shape != P.shape or not np.array_equal(last, P):
+        # every evaluation validates its parameters; continuation asks with the same few
+        # vectors (a Newton step's point and its +-h neighbours in each parameter)
+        # thousands of times, so the latest admitted vectors are not checked again
+        key = P.tobytes()
+        if key not in self._admitted:
             self.validate(P)
-            self._admitted = P.copy()
+            self._admitted[key] = None
+            if len(self._admitted) > _ADMITTED_KEPT:
+                del self._admitted[next(iter(self._admitted))]
         return P
 
     def _kind_ok(self, P: np.ndarray) -> np.ndarray:
@@ -353,6 +357,10 @@ class _Numeric:
         T_X = np.einsum("ij...,jk...->ik...", G_S, S_X)
         T_P = G_P + np.einsum("ij...,jk...->ik...", G_S, S_P)
         return T, T_X, T_P
+
+
+#: how many admitted parameter vectors a model remembers (see _Numeric.pvec)
+_ADMITTED_KEPT = 16
 
 
 def _is_number(v) -> bool:

@@ -82,8 +82,8 @@ def test_where_floats_raise_the_numpy_result_is_returned():
     np.testing.assert_array_equal(bad, ref)
 
 
-def test_a_single_run_and_a_batch_of_one_agree():
-    """free_response's batch of one takes the float route; a batch of two the numpy one."""
+def test_a_single_run_and_a_batch_agree():
+    """A batch of one takes the float route, a batch of four the numpy one: same motion."""
     model = sl.trailing_wheel("mc")
     p = {"V": 40.0, "e": 0.1}
     x0 = np.zeros(len(model.states))
@@ -91,7 +91,7 @@ def test_a_single_run_and_a_batch_of_one_agree():
     t = np.linspace(0, 1.0, 201)
     one = sl.simulate(model, 1.0, x0=x0[:, None], params=p, t_eval=t, rtol=1e-10, atol=1e-12)[0]
     two = sl.simulate(
-        model, 1.0, x0=np.stack([x0, x0], 1), params=p, t_eval=t, rtol=1e-10, atol=1e-12
+        model, 1.0, x0=np.stack([x0] * 4, 1), params=p, t_eval=t, rtol=1e-10, atol=1e-12
     )
     assert np.abs(one["psi"]).max() > 0.5 * np.radians(1.0)  # a real motion, not a decayed one
     np.testing.assert_allclose(one.x, two[0].x, rtol=0, atol=1e-8)

@@ -22,6 +22,11 @@ __all__ = ["SimulationError", "SimulationResult", "simulate"]
 
 STIFF_METHODS = ("Radau", "BDF", "LSODA")
 
+# A single run evaluates the generated code on Python floats (symbolic.pointwise), a
+# batch on numpy arrays. Measured on mct (2 s, rtol 1e-4): 4 runs 4.5 s one by one
+# against 4.3 s as a batch, 8 runs 9.9 s against 5.5 s; 2 runs (6 s) 3.9 s against 9.1 s.
+_BATCH_FROM = 4
+
 
 class SimulationError(RuntimeError):
     """A simulation that did not reach the end of its time span."""
@@ -331,8 +336,17 @@ def _watch(progress, time_limit, t_end):
 
 def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_step, blowup,
                     check, watch=None, time_limit=None) -> list[SimulationResult]:  # fmt: skip
-    """k runs of an autonomous model as one system with a block-diagonal Jacobian."""
+    """k runs of an autonomous model as one system with a block-diagonal Jacobian.
+
+    Fewer than ``_BATCH_FROM`` runs without a watch go one after the other instead.
+    """
     n, k = X0.shape
+    if 1 < k < _BATCH_FROM and watch is None:
+        return [
+            _simulate_batch(model, X0[:, [j]], t_span, params, method, t_eval, rtol, atol,
+                            max_step, blowup, check)[0]
+            for j in range(k)
+        ]  # fmt: skip
     p = dict(model.params) if params is None else dict(model.params, **dict(params))
     states = list(model.states)
 
