@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
 import nbformat
 
 from .hang import KernelState, kernel_arguments, kernel_state
 
-__all__ = ["NotebookFailed", "execute_notebook", "is_stripped", "strip_notebook"]
+__all__ = ["LostCellWarning", "NotebookFailed", "execute_notebook", "is_stripped", "strip_notebook"]
 
 # s per cell: fails fast. A slow cell is a failure to look at (see execute_notebook).
 # The slowest cell of the book takes about 90 s in the suite here (two pages at a
@@ -25,6 +26,10 @@ DEFAULT_TIMEOUT = 180
 # of runs). So the client waits in slices of POLL_SLICE seconds: a lost wake-up
 # costs at most one slice, and each one is counted and reported.
 POLL_SLICE = 1.0
+
+
+class LostCellWarning(UserWarning):
+    """A notebook was executed again because a cell's request or reply was lost."""
 
 
 class NotebookFailed(RuntimeError):
@@ -135,6 +140,9 @@ def execute_notebook(
             if attempt == 2:
                 raise NotebookFailed(f"{path}: {lost}\n(twice: the second run too)") from None
             print(f"{path.name}: executed again in a fresh kernel (run {attempt + 1})")
+            # also in the summary of a test run, not only in the captured output
+            warnings.warn(f"{path.name}: a cell was lost with the kernel idle; executed again",
+                          LostCellWarning, stacklevel=2)  # fmt: skip
     if out is not None:
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -9,7 +9,13 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from booktools.execute import NotebookFailed, execute_notebook, is_stripped, strip_notebook
+from booktools.execute import (
+    LostCellWarning,
+    NotebookFailed,
+    execute_notebook,
+    is_stripped,
+    strip_notebook,
+)
 from booktools.offline import external_loads
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -129,7 +135,8 @@ def test_a_lost_request_is_reported_and_run_again_once(tmp_path, capsys):
     marker = tmp_path / "dropped-once"
     src = _DROP_NEXT_REQUEST.format(marker=str(marker), always=False)
     nb_path = _notebook(tmp_path / "lost.ipynb", src, "print('second cell')")
-    execute_notebook(nb_path, out=nb_path, timeout=3)
+    with pytest.warns(LostCellWarning, match="lost.ipynb: a cell was lost with the kernel idle"):
+        execute_notebook(nb_path, out=nb_path, timeout=3)
     out = capsys.readouterr().out
     assert "idle, not running any cell (the request or its reply was lost)" in out
     assert "lost.ipynb: executed again in a fresh kernel (run 2)" in out
@@ -140,7 +147,10 @@ def test_a_lost_request_is_reported_and_run_again_once(tmp_path, capsys):
 def test_a_request_lost_twice_fails(tmp_path):
     src = _DROP_NEXT_REQUEST.format(marker=str(tmp_path / "m"), always=True)
     nb_path = _notebook(tmp_path / "lost.ipynb", src, "print('second cell')")
-    with pytest.raises(NotebookFailed, match="twice: the second run too"):
+    with (
+        pytest.raises(NotebookFailed, match="twice: the second run too"),
+        pytest.warns(LostCellWarning),
+    ):
         execute_notebook(nb_path, timeout=3)
 
 
