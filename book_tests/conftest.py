@@ -33,20 +33,23 @@ def html_dir(request) -> Path:
 
 
 # The slowest pages first, so that neither of the two workers is left with a long
-# one at the end (measured cold in the suite, 2026-12-17; the rest follow in name order).
+# one at the end (measured in the suite, two at a time, 2026-12-17 after the float route
+# and the shared gradient terms; the rest follow in name order).
 SLOWEST = (
+    "ch6/limit-cycle",
     "ch5/turn-slip",
     "ch6/stability",
-    "ch6/limit-cycle",
     "ch5/turn-slip-lateral",
-    "ch5/bistability",
     "ch6/energy",
     "ch5/hopf-and-pitchfork",
+    "beyond/tolerance-atlas",
     "ch5/contact-patch",
     "ch6/beyond-one-frequency",
-    "beyond/tolerance-atlas",
     "gear/your-own-gear",
+    "ch2/stability",
     "ch4/nonlinear-models",
+    "appendices/numerical-bifurcation",
+    "ch5/bistability",
 )
 
 

@@ -24,6 +24,7 @@ runs it from the command line; ``book_tests/test_browser.py`` runs it in the sui
 from __future__ import annotations
 
 import base64
+import concurrent.futures
 import contextlib
 import functools
 import html
@@ -435,30 +436,40 @@ def check_book(
     pages: list[str] | None = None,
     narrow: bool = True,
     log=print,
+    workers: int = 2,
 ) -> list[PageReport]:
     """Open every page of the built book in headless Chromium; one report per page.
 
     ``out_dir`` receives the screenshots (``screenshots/``), the printed chapter
     (``pdf/``) and an ``index.html`` showing them all; None saves nothing.
-    ``pages`` limits the check to these pages (relative paths).
+    ``pages`` limits the check to these pages (relative paths). ``workers``
+    browsers share the pages.
     """
     html_dir = Path(html_dir)
     todo = pages if pages is not None else pages_of(html_dir)
     out = Path(out_dir) if out_dir is not None else None
     if out is not None and out.exists():
         shutil.rmtree(out)
-    reports: dict[str, PageReport] = {}
-    with serve(html_dir) as base:
+    found: dict[str, PageReport] = {}
+
+    def check_share(share: list[str]) -> None:
         d = _driver("127.0.0.1")
         try:
-            for page in todo:
+            for page in share:
                 try:
                     rep = _check_page(d, base, page, out, narrow)
                 except Exception as exc:  # a hung or crashed page is a finding, not a crash
                     rep = PageReport(page, [f"the browser failed on the page: {exc!r}"[:300]])
-                reports[page] = rep
+                found[page] = rep
         finally:
             d.quit()
+
+    # one browser per share of the pages, each in a thread (the waiting is Chromium's)
+    shares = [todo[k::workers] for k in range(max(1, min(workers, len(todo))))]
+    with serve(html_dir) as base, concurrent.futures.ThreadPoolExecutor(len(shares)) as pool:
+        for done in [pool.submit(check_share, share) for share in shares]:
+            done.result()
+    reports = {page: found[page] for page in todo}  # in the book's order
     problems = _scorecard_problems(reports, full=pages is None)
     if problems:
         reports["scorecard.html"].problems += problems
