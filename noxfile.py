@@ -40,7 +40,7 @@ def tests(session: nox.Session) -> None:
     # the installed wheel (not the checkout) carries its data files
     with session.chdir(session.create_tmp()):
         session.run("python", str(ROOT / "tools" / "check_install.py"))
-    session.run("pytest", "-n", "2", *(session.posargs or ["tests"]))
+    session.run("pytest", "-n", "2", "--durations=15", *(session.posargs or ["tests"]))
 
 
 SCORECARD = "book_tests/test_notebooks.py::test_notebook_executes[scorecard.ipynb]"
