@@ -82,16 +82,31 @@ def test_where_floats_raise_the_numpy_result_is_returned():
     np.testing.assert_array_equal(bad, ref)
 
 
+@pytest.mark.parametrize("tyre", ["mc", "mctr"])
+def test_the_single_state_rhs_and_jacobian_equal_the_batch(tyre):
+    """One state (floats, 2x2 mass matrix in closed form for mc) against a batch column."""
+    model = sl.trailing_wheel(tyre)
+    rng = np.random.default_rng(2)
+    X = model.equilibrium[:, None] + 0.05 * rng.standard_normal((len(model.states), 3))
+    F, J = model.f_batch(X), model.jac_batch(X)
+    for k in range(3):
+        f = model.f(X[:, k])
+        np.testing.assert_allclose(f, F[:, k], rtol=1e-12, atol=1e-12 * np.abs(F).max())
+        np.testing.assert_allclose(
+            model.jac(X[:, k]), J[k], rtol=1e-12, atol=1e-9 * np.abs(J).max()
+        )
+
+
 def test_a_single_run_and_a_batch_agree():
     """A batch of one takes the float route, a batch of four the numpy one: same motion."""
-    model = sl.trailing_wheel("mc")
+    model = sl.trailing_wheel("m")
     p = {"V": 40.0, "e": 0.1}
     x0 = np.zeros(len(model.states))
     x0[model.states.index("psi")] = np.radians(1.0)
     t = np.linspace(0, 1.0, 201)
-    one = sl.simulate(model, 1.0, x0=x0[:, None], params=p, t_eval=t, rtol=1e-10, atol=1e-12)[0]
-    two = sl.simulate(
-        model, 1.0, x0=np.stack([x0] * 4, 1), params=p, t_eval=t, rtol=1e-10, atol=1e-12
-    )
+    kw = {"params": p, "t_eval": t, "rtol": 1e-10, "atol": 1e-12, "method": "DOP853"}
+    one = sl.simulate(model, 1.0, x0=x0[:, None], **kw)[0]
+    four = sl.simulate(model, 1.0, x0=np.stack([x0] * 4, 1), **kw)
     assert np.abs(one["psi"]).max() > 0.5 * np.radians(1.0)  # a real motion, not a decayed one
-    np.testing.assert_allclose(one.x, two[0].x, rtol=0, atol=1e-8)
+    for run in four:
+        np.testing.assert_allclose(one.x, run.x, rtol=0, atol=1e-8)
