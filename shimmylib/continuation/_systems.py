@@ -151,7 +151,23 @@ def jac_pdir(sys: ODE, x: np.ndarray, p: Mapping, name: str) -> np.ndarray:
     return (sys.jac(x, qp) - sys.jac(x, qm)) / (2 * h)
 
 
-class HopfSystem:
+class _LastJacobian:
+    """The state Jacobian of the latest (x, p), kept: a Newton step asks for it in the
+    residual and again in the Newton matrix at the same point, and so does point_data."""
+
+    sys: ODE
+    _last: tuple | None = None
+
+    def jac_at(self, x: np.ndarray, p: Mapping) -> np.ndarray:
+        key = (x.tobytes(), tuple(p.items()))
+        if self._last is None or self._last[0] != key:
+            J = np.array(self.sys.jac(x, p), dtype=float)
+            J.setflags(write=False)  # shared by its callers: none may change it
+            self._last = (key, J)
+        return self._last[1]
+
+
+class HopfSystem(_LastJacobian):
     """f = 0, J q = i omega q, normalisation conj(c) . q = 1, in real form.
 
     Unknowns z = [x, qr, qi, omega, s_1..s_k] (scaled parameters last).
@@ -170,7 +186,7 @@ class HopfSystem:
     def residual(self, z: np.ndarray) -> np.ndarray:
         x, qr, qi, w, s = self.split(z)
         p = self.pm.values(s)
-        J = self.sys.jac(x, p)
+        J = self.jac_at(x, p)
         cr, ci = self.c.real, self.c.imag
         return np.concatenate(
             [
@@ -185,7 +201,7 @@ class HopfSystem:
         n = self.n
         x, qr, qi, w, s = self.split(z)
         p = self.pm.values(s)
-        J = self.sys.jac(x, p)
+        J = self.jac_at(x, p)
         Hr, Hi = jac_dirs(self.sys, x, p, [qr, qi])
         k = len(self.pm.names)
         M = np.zeros((3 * n + 2, 3 * n + 1 + k))
@@ -214,7 +230,7 @@ class HopfSystem:
         return M
 
 
-class FoldSystem:
+class FoldSystem(_LastJacobian):
     """f = 0, J v = 0, c . v = 1.  Unknowns z = [x, v, s_1..s_k]."""
 
     def __init__(self, pm: Params, c: np.ndarray) -> None:
@@ -230,13 +246,13 @@ class FoldSystem:
     def residual(self, z: np.ndarray) -> np.ndarray:
         x, v, s = self.split(z)
         p = self.pm.values(s)
-        return np.concatenate([self.sys.f(x, p), self.sys.jac(x, p) @ v, [self.c @ v - 1.0]])
+        return np.concatenate([self.sys.f(x, p), self.jac_at(x, p) @ v, [self.c @ v - 1.0]])
 
     def jacobian(self, z: np.ndarray) -> np.ndarray:
         n = self.n
         x, v, s = self.split(z)
         p = self.pm.values(s)
-        J = self.sys.jac(x, p)
+        J = self.jac_at(x, p)
         (Hv,) = jac_dirs(self.sys, x, p, [v])
         k = len(self.pm.names)
         M = np.zeros((2 * n + 1, 2 * n + k))

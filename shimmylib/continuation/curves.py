@@ -103,7 +103,7 @@ class HopfCurveProblem(_AugmentedCurve):
     def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
         x, qr, qi, w, s = self.system.split(y)
         p = self.pm.values(s)
-        J = self.sys.jac(x, p)
+        J = self.system.jac_at(x, p)
         lam = np.linalg.eigvals(J)
         q = qr + 1j * qi
         noise: list[float] = []
@@ -156,7 +156,7 @@ class FoldCurveProblem(_AugmentedCurve):
     def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
         x, v, s = self.system.split(y)
         p = self.pm.values(s)
-        J = self.sys.jac(x, p)
+        J = self.system.jac_at(x, p)
         lam = np.linalg.eigvals(J)
         U, S, Vh = np.linalg.svd(J)
         wl = U[:, -1]
