@@ -297,26 +297,36 @@ def first_lyapunov(
     ``noise`` is a list, an estimate of the differencing error is appended to it.
     """
     n = x.size
-    A = sys.jac(x, p)
     q = q / np.linalg.norm(q)
-    pv = left_vector(A, -1j * omega)
-    pv = pv / np.conj(np.vdot(pv, q))
     a, b = q.real, q.imag
     scale = 1.0 + np.max(np.abs(x))
     h1, h2 = 1e-5 * scale, 1e-3 * scale
+    # the 13 Jacobians the differences need, in one batch where the system has one;
+    # the centre comes from the same call, so that every difference is of one route
+    vec = {"a": a, "b": b}
+    steps = [(0.0, "a")] + [(sg * h, u) for h in (h1, h2, 2 * h2) for u in vec for sg in (1, -1)]
+    X = np.stack([x + h * vec[u] for h, u in steps], axis=1)
+    if sys.has_batch:
+        Js = np.asarray(sys.jac_batch(X, p), dtype=float)
+    else:
+        Js = np.stack([sys.jac(X[:, k], p) for k in range(X.shape[1])])
+    J_at = dict(zip(steps, Js, strict=True))
+    A = Js[0]
+    pv = left_vector(A, -1j * omega)
+    pv = pv / np.conj(np.vdot(pv, q))
 
-    def jd(u: np.ndarray) -> np.ndarray:
-        return (sys.jac(x + h1 * u, p) - sys.jac(x - h1 * u, p)) / (2 * h1)
+    def jd(u: str) -> np.ndarray:
+        return (J_at[h1, u] - J_at[-h1, u]) / (2 * h1)
 
-    def j2(u: np.ndarray) -> np.ndarray:
+    def j2(u: str) -> np.ndarray:
         # Second difference with one Richardson step: error O(h^4) + roundoff eps/h^2.
         def d2(h: float) -> np.ndarray:
-            return (sys.jac(x + h * u, p) - 2 * A + sys.jac(x - h * u, p)) / h**2
+            return (J_at[h, u] - 2 * A + J_at[-h, u]) / h**2
 
-        return (4.0 * d2(h2) - d2(2.0 * h2)) / 3.0
+        return (4.0 * d2(h2) - d2(2 * h2)) / 3.0
 
-    Da, Db = jd(a), jd(b)
-    D2a, D2b = j2(a), j2(b)
+    Da, Db = jd("a"), jd("b")
+    D2a, D2b = j2("a"), j2("b")
     Bqqb = Da @ a + Db @ b
     Bqq = Da @ a - Db @ b + 2j * (Da @ b)
     Cqqqb = D2a @ a + D2b @ a + 1j * (D2a @ b + D2b @ b)
