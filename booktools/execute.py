@@ -13,7 +13,7 @@ from .hang import KernelState, kernel_arguments, kernel_state
 __all__ = ["LostCellWarning", "NotebookFailed", "execute_notebook", "is_stripped", "strip_notebook"]
 
 # s per cell: fails fast. A slow cell is a failure to look at (see execute_notebook).
-# The slowest cell of the book takes about 90 s in the suite here (two pages at a
+# The slowest cell of the book takes about 30 s in the suite here (two pages at a
 # time on two cores; the runner prints each page's slowest cell).
 DEFAULT_TIMEOUT = 180
 

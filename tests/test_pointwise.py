@@ -37,7 +37,8 @@ def test_every_function_agrees_with_numpy_at_single_states(tyre):
             "mf_grad_s": (S,), "dyn_val": (XT,), "dyn_jac": (XT,), "struct_val": (None,),
         }  # fmt: skip
         for name, (arg,) in calls.items():
-            fast = getattr(mod, name)(arg, P)
+            # the twin itself: a raise on the float route would hide behind the fallback
+            fast = getattr(mod.twin, name)(None if arg is None else arg.tolist(), P.tolist())
             slow = getattr(mod.module, name)(arg, P)
             for a, b in zip(fast, slow, strict=True):
                 np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * (1 + np.abs(b).max()))
@@ -93,7 +94,7 @@ def test_the_single_state_rhs_and_jacobian_equal_the_batch(tyre):
         f = model.f(X[:, k])
         np.testing.assert_allclose(f, F[:, k], rtol=1e-12, atol=1e-12 * np.abs(F).max())
         np.testing.assert_allclose(
-            model.jac(X[:, k]), J[k], rtol=1e-12, atol=1e-9 * np.abs(J).max()
+            model.jac(X[:, k]), J[k], rtol=1e-12, atol=1e-12 * np.abs(J).max()
         )
 
 

@@ -301,15 +301,13 @@ def first_lyapunov(
     a, b = q.real, q.imag
     scale = 1.0 + np.max(np.abs(x))
     h1, h2 = 1e-5 * scale, 1e-3 * scale
-    # the 13 Jacobians the differences need, in one batch where the system has one;
-    # the centre comes from the same call, so that every difference is of one route
+    # the 13 Jacobians the differences need in one call (ODE.jac_batch: batched where
+    # the system can, else one by one); the centre comes from the same call, so that
+    # every difference is of one route
     vec = {"a": a, "b": b}
     steps = [(0.0, "a")] + [(sg * h, u) for h in (h1, h2, 2 * h2) for u in vec for sg in (1, -1)]
     X = np.stack([x + h * vec[u] for h, u in steps], axis=1)
-    if sys.has_batch:
-        Js = np.asarray(sys.jac_batch(X, p), dtype=float)
-    else:
-        Js = np.stack([sys.jac(X[:, k], p) for k in range(X.shape[1])])
+    Js = np.asarray(sys.jac_batch(X, p), dtype=float)
     J_at = dict(zip(steps, Js, strict=True))
     A = Js[0]
     pv = left_vector(A, -1j * omega)

@@ -54,8 +54,6 @@ class _MathAsNumpy:
     sin = staticmethod(math.sin)
     sqrt = staticmethod(math.sqrt)
     tan = staticmethod(math.tan)
-    exp = staticmethod(math.exp)
-    log = staticmethod(math.log)
     sign = staticmethod(_sign)
     shape = staticmethod(_shape)
     pi = math.pi
@@ -103,16 +101,17 @@ class PointwiseModule:
     """A generated module whose functions take the float route at a single point.
 
     Attributes that are not generated functions (``NAME``, ``STATES``, ...) are
-    the module's own. ``module`` is the numpy module itself.
+    the module's own. ``module`` is the numpy module itself, ``twin`` the same
+    code on floats (called without the fallback to numpy).
     """
 
     def __init__(self, module: ModuleType, code: CodeType):
         self.module = module
-        twin = _scalar_twin(module, code)
+        self.twin = _scalar_twin(module, code)
         for name, fn in vars(module).items():
             if callable(fn) and getattr(fn, "__module__", None) == module.__name__:
                 if not name.startswith("_"):
-                    setattr(self, name, _dispatch(fn, getattr(twin, name)))
+                    setattr(self, name, _dispatch(fn, getattr(self.twin, name)))
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self.module, name)

@@ -184,33 +184,24 @@ def _before_first_use(
     from, so it can be evaluated wherever its first user can.
     """
     rep_of = dict(reps)
+    order = {s: i for i, (s, _) in enumerate(reps)}  # cse lists each after what it uses
     done: set[sp.Symbol] = set()
     out: list[tuple[sp.Symbol, sp.Expr]] = []
 
     def need(e: sp.Expr) -> None:
-        stack = [s for s in e.free_symbols if s in rep_of and s not in done]
-        # emit in cse order, each after what it uses
-        for s in sorted(stack, key=lambda s: _index(s)):
+        for s in sorted((s for s in e.free_symbols if s in rep_of), key=order.__getitem__):
             if s not in done:
                 need(rep_of[s])
                 done.add(s)
                 out.append((s, rep_of[s]))
 
-    for (a, _), e in zip(adjoints, reduced, strict=False):
+    k = len(adjoints)
+    for (a, _), e in zip(adjoints, reduced[:k], strict=True):
         need(e)
         out.append((a, e))
-    for e in reduced[len(adjoints) :]:
+    for e in reduced[k:]:
         need(e)
     return out
-
-
-def _index(s: sp.Symbol) -> int:
-    """The number at the end of a cse symbol's name."""
-    name = s.name
-    i = len(name)
-    while i and name[i - 1].isdigit():
-        i -= 1
-    return int(name[i:] or 0)
 
 
 def _safe_diff(e: sp.Expr, s: sp.Symbol) -> sp.Expr:
