@@ -151,6 +151,48 @@ def jac_pdir(sys: ODE, x: np.ndarray, p: Mapping, name: str) -> np.ndarray:
     return (sys.jac(x, qp) - sys.jac(x, qm)) / (2 * h)
 
 
+def second_derivatives(
+    sys: ODE, x: np.ndarray, p: Mapping, vs: Sequence[np.ndarray], names: Sequence[str]
+) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
+    """What a Newton matrix of a Hopf or fold curve needs beyond J, by central differences.
+
+    Returns ``(jac_dirs(sys, x, p, vs), [dJ/dp[name]], [df/dp[name]])``.  A system
+    whose ``jac_batch`` takes one parameter vector per column (shimmylib's generated
+    models: ``param_vector``) gets the state and the parameter steps in one batch,
+    and every df/dp from one ``jac_params``; others go name by name.
+    """
+    names = list(names)
+    by_columns = sys.has_batch and callable(getattr(sys, "param_vector", None))
+    if not by_columns:
+        return (
+            jac_dirs(sys, x, p, vs),
+            [jac_pdir(sys, x, p, nm) for nm in names],
+            [sys.jac_p(x, p, nm) for nm in names],
+        )
+    n, k = x.size, len(names)
+    h = _H_DIR * (1.0 + np.max(np.abs(x)))
+    X = np.concatenate(
+        [x[:, None] + h * np.eye(n), x[:, None] - h * np.eye(n), np.repeat(x[:, None], 2 * k, 1)],
+        axis=1,
+    )
+    P0 = sys.param_vector(p)
+    P = np.repeat(P0[:, None], 2 * n + 2 * k, axis=1)
+    index = [sys.param_names.index(nm) for nm in names]
+    hp = [1e-6 * max(1.0, abs(p[nm])) for nm in names]  # as jac_pdir
+    for j, (i, hj) in enumerate(zip(index, hp, strict=True)):
+        P[i, 2 * n + 2 * j] = P0[i] + hj
+        P[i, 2 * n + 2 * j + 1] = P0[i] - hj
+    Js = sys.jac_batch(X, P)
+    out = [np.empty((n, n)) for _ in vs]
+    for c in range(n):
+        D = (Js[c] - Js[n + c]) / (2 * h)
+        for M, v in zip(out, vs, strict=True):
+            M[:, c] = D @ v
+    dJ = [(Js[2 * n + 2 * j] - Js[2 * n + 2 * j + 1]) / (2 * hp[j]) for j in range(k)]
+    JP = sys.jac_params(x, p)
+    return out, dJ, [JP[:, i] for i in index]
+
+
 class _LastJacobian:
     """The state Jacobian of the latest (x, p), kept: a Newton step asks for it in the
     residual and again in the Newton matrix at the same point, and so does point_data."""
@@ -202,7 +244,7 @@ class HopfSystem(_LastJacobian):
         x, qr, qi, w, s = self.split(z)
         p = self.pm.values(s)
         J = self.jac_at(x, p)
-        Hr, Hi = jac_dirs(self.sys, x, p, [qr, qi])
+        (Hr, Hi), dJs, fps = second_derivatives(self.sys, x, p, [qr, qi], self.pm.names)
         k = len(self.pm.names)
         M = np.zeros((3 * n + 2, 3 * n + 1 + k))
         eye = np.eye(n)
@@ -220,11 +262,11 @@ class HopfSystem(_LastJacobian):
         M[3 * n, 2 * n : 3 * n] = ci
         M[3 * n + 1, n : 2 * n] = -ci
         M[3 * n + 1, 2 * n : 3 * n] = cr
-        for j, name in enumerate(self.pm.names):
+        for j in range(k):
             sc = self.pm.scale[j]
             col = 3 * n + 1 + j
-            M[:n, col] = self.sys.jac_p(x, p, name) * sc
-            dJ = jac_pdir(self.sys, x, p, name) * sc
+            M[:n, col] = fps[j] * sc
+            dJ = dJs[j] * sc
             M[n : 2 * n, col] = dJ @ qr
             M[2 * n : 3 * n, col] = dJ @ qi
         return M
@@ -253,17 +295,17 @@ class FoldSystem(_LastJacobian):
         x, v, s = self.split(z)
         p = self.pm.values(s)
         J = self.jac_at(x, p)
-        (Hv,) = jac_dirs(self.sys, x, p, [v])
+        (Hv,), dJs, fps = second_derivatives(self.sys, x, p, [v], self.pm.names)
         k = len(self.pm.names)
         M = np.zeros((2 * n + 1, 2 * n + k))
         M[:n, :n] = J
         M[n : 2 * n, :n] = Hv
         M[n : 2 * n, n : 2 * n] = J
         M[2 * n, n : 2 * n] = self.c
-        for j, name in enumerate(self.pm.names):
+        for j in range(k):
             sc = self.pm.scale[j]
-            M[:n, 2 * n + j] = self.sys.jac_p(x, p, name) * sc
-            M[n : 2 * n, 2 * n + j] = (jac_pdir(self.sys, x, p, name) * sc) @ v
+            M[:n, 2 * n + j] = fps[j] * sc
+            M[n : 2 * n, 2 * n + j] = (dJs[j] * sc) @ v
         return M
 
 
@@ -336,7 +378,36 @@ def first_lyapunov(
     terms = (np.vdot(pv, Cqqqb), -2 * np.vdot(pv, Bqr), np.vdot(pv, Bqbs))
     val = sum(terms)
     if noise is not None:
-        # The differences carry a relative error of about 1e-8: below this level
-        # the sign of l1 means nothing.
-        noise.append(1e-7 * sum(abs(z) for z in terms) / (2 * omega))
+        noise.append(_l1_noise(J_at, A, (h1, h2), (Da, Db), (r, sv), q, omega, pv))
     return float(val.real / (2 * omega)), pv
+
+
+def _l1_noise(J_at, A, hs, Ds, rs, q, omega: float, pv: np.ndarray) -> float:
+    """Differencing error of l1, from the rounding measured in the Jacobians themselves.
+
+    The second difference at the small step h1 would be h1^2 D2 up to O(h1^4); what
+    is left over is the rounding of the Jacobian evaluations, entry by entry.  That
+    rounding over h1 and h2^2 is the error of the difference matrices; it is carried
+    through each term of l1 entry by entry (a rounding in a large entry of J weighs
+    what the eigenvectors give it), with a safety factor of 3.
+    """
+    h1, h2 = hs
+    rnd = np.zeros_like(A)
+
+    def second(h: float, u: str) -> np.ndarray:
+        return J_at[h, u] - 2 * A + J_at[-h, u]
+
+    for u in ("a", "b"):
+        d2 = (4.0 * second(h2, u) - 0.25 * second(2 * h2, u)) / (3.0 * h2**2)
+        rnd = np.maximum(rnd, np.abs(second(h1, u) - h1**2 * d2) / 4.0)
+    e1, e2 = rnd / h1, 3.0 * rnd / h2**2  # entrywise errors of D and of the second difference
+    w = np.abs(pv)
+    v = np.abs(q.real) + np.abs(q.imag)
+    dd = np.abs(Ds[0]) + np.abs(Ds[1])
+    r, sv = rs
+    dr = np.abs(np.linalg.inv(A)) @ (e1 @ v)
+    ds = np.abs(np.linalg.inv(2j * omega * np.eye(A.shape[0]) - A)) @ (2 * e1 @ v)
+    err = 2 * w @ e2 @ v  # <p, C(q, q, qb)>
+    err += 2 * (2 * w @ e1 @ np.abs(r) + w @ dd @ dr)  # 2 <p, B(q, A^-1 B(q, qb))>
+    err += 2 * w @ e1 @ np.abs(sv) + w @ dd @ ds  # <p, B(qb, (2iw - A)^-1 B(q, q))>
+    return float(3.0 * err / (2 * omega))

@@ -27,3 +27,24 @@ def test_the_same_point_is_evaluated_once_and_a_new_one_again():
     assert holder.sys.calls == 3
     with pytest.raises(ValueError):
         J1[0, 0] = 0.0  # shared by its callers: read-only
+
+
+def test_second_derivatives_in_one_batch_equal_the_name_by_name_route():
+    """A generated model takes the state and parameter steps in one batch; the result
+    is that of jac_dirs, jac_pdir and jac_p called one by one."""
+    import shimmylib as sl
+    from shimmylib.continuation._systems import jac_dirs, jac_pdir, second_derivatives
+
+    m = sl.trailing_wheel("mct", lateral=True).replace(e=0.2)
+    rng = np.random.default_rng(1)
+    x = 1e-2 * rng.normal(size=m.n)
+    p = dict(m.params)
+    vs = [rng.normal(size=m.n), rng.normal(size=m.n)]
+    names = ["e", "k_psi"]
+    H, dJ, fp = second_derivatives(m, x, p, vs, names)
+    for a, b in zip(H, jac_dirs(m, x, p, vs), strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10 * np.abs(b).max())
+    for j, nm in enumerate(names):
+        ref = jac_pdir(m, x, p, nm)
+        np.testing.assert_allclose(dJ[j], ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
+        np.testing.assert_allclose(fp[j], m.jac_p(x, p, nm), rtol=1e-13, atol=1e-13)

@@ -190,6 +190,29 @@ def test_l1_with_quadratic_terms_against_planar_formula():
     eq = cont.equilibria(cont.ODE(f, {"mu": -0.1}), [0.0, 0.0], "mu", (-0.1, 0.1))
     (h,) = eq.of_kind("H")
     assert abs(h.data["l1"] - 2 * a / w) < 1e-9 * abs(2 * a / w)
+    # the error estimate covers the actual error and stays far below l1 itself
+    assert abs(h.data["l1"] - 2 * a / w) <= h.data["l1_error"] <= 1e-8 * abs(2 * a / w)
+
+
+def test_l1_error_estimate_covers_the_scatter_on_model_m():
+    """The differences of l1 depend on the phase of the eigenvector q; on model m
+    (Jacobian entries from 1 to 2e4) their scatter stays within each estimate,
+    which is far below |l1|: the estimate is neither blind nor so wide that it
+    would hide a sign."""
+    import shimmylib as sl
+    from shimmylib.continuation._systems import first_lyapunov
+
+    m = sl.trailing_wheel("m").replace(F_z=4000.0, zeta_s=0.02)
+    eq = cont.equilibria(m, m.equilibrium, "e", (-0.1, 0.7))
+    for h in eq.of_kind("H"):
+        vals, errs = [], []
+        for phase in np.linspace(0.0, 3.0, 7):
+            noise: list[float] = []
+            q = h.data["q"] * np.exp(1j * phase)
+            vals.append(first_lyapunov(m, h.x, dict(h.params), h.data["omega"], q, noise)[0])
+            errs.append(noise[0])
+        assert np.ptp(vals) <= 2 * min(errs), (np.ptp(vals), min(errs))
+        assert max(errs) <= 1e-4 * abs(h.data["l1"])
 
 
 class OutsideDomain(ValueError):
