@@ -21,8 +21,21 @@ PINS = ("-c", "environment/requirements.txt")
 HTML = ROOT / "build" / "book" / "_build" / "html"
 
 nox.options.default_venv_backend = "uv|virtualenv"
+
 nox.options.sessions = ["lint", "tests", "notebooks", "book"]
 nox.options.error_on_missing_interpreters = True
+
+
+def _start(session: nox.Session) -> None:
+    """Session environment: Python keeps the compiled form of what it imports.
+
+    uv installs without compiling bytecode, and this machine's environment sets
+    PYTHONDONTWRITEBYTECODE, so every kernel, worker and subprocess would compile
+    numpy, scipy, pandas, sympy and matplotlib from source again (about 4 s each,
+    measured: ``import shimmylib.thesis.ch6_stability`` 4.9 s without, 1.0 s with).
+    None removes the variable for the session's commands.
+    """
+    session.env["PYTHONDONTWRITEBYTECODE"] = None
 
 
 @nox.session(python="3.11")
@@ -36,6 +49,7 @@ def lint(session: nox.Session) -> None:
 @nox.session(python="3.11")
 def tests(session: nox.Session) -> None:
     """The library's test suite (pytest, on both cores)."""
+    _start(session)
     session.install(*PINS, ".[test,notebooks]")
     # the installed wheel (not the checkout) carries its data files
     with session.chdir(session.create_tmp()):
@@ -62,6 +76,7 @@ def _execute_notebooks(session: nox.Session) -> None:
 @nox.session(python="3.11")
 def notebooks(session: nox.Session) -> None:
     """Execute every notebook of the book as a test; any cell error fails."""
+    _start(session)
     session.install(*PINS, ".[test,book]")
     _execute_notebooks(session)
 
@@ -69,6 +84,7 @@ def notebooks(session: nox.Session) -> None:
 @nox.session(python="3.11")
 def book(session: nox.Session) -> None:
     """Build the HTML book (every notebook executed), check it is offline, check it in a browser."""
+    _start(session)
     session.install(*PINS, ".[test,book,browser]")
     if shutil.which("npm") is None:
         session.error("npm is needed to fetch MathJax, require.js and the widget manager")

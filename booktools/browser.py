@@ -174,7 +174,11 @@ const rendered = s => {
       await Promise.race([MathJax.startup.promise, sleep(left)]);
     } catch (e) { notes.push('MathJax failed: ' + e); }
   }
-  while (Array.from(document.images).some(i => !i.complete) || !views().every(rendered)) {
+  // views render from the page's widget state: without it there is nothing to wait for
+  const hasState = document.querySelector(
+    'script[type="application/vnd.jupyter.widget-state+json"]') !== null;
+  while (Array.from(document.images).some(i => !i.complete) ||
+         (hasState && !views().every(rendered))) {
     if (Date.now() - t0 > timeout) break;
     await sleep(100);
   }
@@ -268,6 +272,19 @@ return out;
 """
 
 
+# Resolves once the page has painted twice after a viewport change (the second
+# frame is laid out with the new size), and 100 ms of margin.
+_FRAMES = r"""
+const done = arguments[arguments.length - 1];
+requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(done, 100)));
+"""
+
+
+def _settle(d) -> None:
+    """Wait for the layout after a viewport change: two painted frames, then 100 ms."""
+    d.execute_async_script(_FRAMES)
+
+
 def _full_screenshot(d, path: Path, width: int, mobile: bool = False) -> None:
     """The whole page at ``width``: the viewport is made as tall as the page for the shot.
 
@@ -284,7 +301,7 @@ def _full_screenshot(d, path: Path, width: int, mobile: bool = False) -> None:
             "mobile": mobile,
         },
     )
-    time.sleep(0.3)
+    _settle(d)
     shot = d.execute_cdp_cmd("Page.captureScreenshot", {"format": "png"})
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(base64.b64decode(shot["data"]))
@@ -397,7 +414,7 @@ def _check_page(d, base: str, page: str, out: Path | None, narrow: bool) -> Page
             "Emulation.setDeviceMetricsOverride",
             {"width": w, "height": h, "deviceScaleFactor": 1, "mobile": True},
         )
-        time.sleep(0.5)  # the responsive layout settles
+        _settle(d)  # the responsive layout settles
         rep.problems += [f"at {w} px: {s}" for s in d.execute_script(_OVERFLOW)]
         if out is not None:
             _full_screenshot(d, out / "screenshots" / f"{stem}.{w}px.png", w, mobile=True)
