@@ -178,6 +178,10 @@ def _halved(orb: Orbit) -> tuple[Collocation, np.ndarray, np.ndarray]:
 
 
 # what on_stall changes, restored when the finer mesh does not converge
+# the factor of a point's tangent is within its last Newton step of the point: at most
+# the Newton tolerance (default 1e-10, relative), with a margin
+_SAME_POINT = 1e-8
+
 _MESH_STATE = (
     "col", "tau", "nvar", "bounds", "user_points", "weights",
     "_jcache", "_last_factor", "ref_u", "ref_du",
@@ -344,7 +348,7 @@ class CycleProblem(Problem):
             shape=(self.nvar, self.nvar),
         )
         fac = Factor(A)
-        self._last_factor = (y.tobytes(), fac)
+        self._last_factor = (y.copy(), fac)
         return fac
 
     def _bp_sign(self, y: np.ndarray, t: np.ndarray) -> float:
@@ -352,10 +356,15 @@ class CycleProblem(Problem):
 
         The factor just used for the tangent at y has the previous tangent as its
         border; det is linear in the border row and vanishes for rows orthogonal to
-        t, so its sign agrees as long as the two tangents point the same way.
+        t, so its sign agrees as long as the two tangents point the same way.  That
+        factor was made before the last Newton correction (a step below the Newton
+        tolerance), so it is taken for y when it lies that close: a sign can only
+        differ within such a step of the branch point itself.
         """
         last = getattr(self, "_last_factor", None)
-        if last is not None and last[0] == y.tobytes():
+        if last is not None and np.max(np.abs(y - last[0])) <= _SAME_POINT * (
+            1 + np.max(np.abs(y))
+        ):
             return last[1].det_sign()
         if self.ref_du is None:
             self.set_reference(y)
