@@ -54,6 +54,9 @@ def tests(session: nox.Session) -> None:
     # the installed wheel (not the checkout) carries its data files
     with session.chdir(session.create_tmp()):
         session.run("python", str(ROOT / "tools" / "check_install.py"))
+    # the model code, once on both cores, before the tests that build models run
+    # (cold: about 30 s; two workers would otherwise generate the same model side by side)
+    session.run("python", "-m", "booktools.warm")
     session.run("pytest", "-n", "2", "--durations=15", *(session.posargs or ["tests"]))
 
 

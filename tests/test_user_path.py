@@ -147,8 +147,9 @@ def test_a_simulation_settles_on_the_continued_cycle(model, cycles):
     assert row.stable
     t, X = b.orbit(i)
     m = sl.trailing_wheel("m", params=dict(model.params, e=float(row.e)), zeta7="acos")
+    # model m is not stiff: DOP853 (1.2 s) gives Radau's orbit (24 s) to 3e-8
     res = sl.simulate(m, 6.0, x0=0.97 * X[0], t_eval=np.linspace(6.0 - row.period, 6.0, 2001),
-                      rtol=1e-9, atol=1e-11)  # fmt: skip
+                      rtol=1e-9, atol=1e-11, method="DOP853")  # fmt: skip
     assert res.completed
     assert res["psi"].max() == pytest.approx(row.max_psi, rel=1e-4)
     assert -res["psi"].min() == pytest.approx(-row.min_psi, rel=1e-4)
