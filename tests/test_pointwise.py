@@ -111,3 +111,13 @@ def test_a_single_run_and_a_batch_agree():
     assert np.abs(one["psi"]).max() > 0.5 * np.radians(1.0)  # a real motion, not a decayed one
     for run in four:
         np.testing.assert_allclose(one.x, run.x, rtol=0, atol=1e-8)
+
+
+def test_the_float_rsqrt0_is_the_generated_one_on_floats():
+    """The twin's _rsqrt0 (no numpy.ndim per call) against the generated helper."""
+    from shimmylib.symbolic.pointwise import _rsqrt0_float
+
+    mod = sl.trailing_wheel("mct")._mod.module
+    for x in (4.0, 1e-300, 0.0, -0.0, -2.5, float("nan"), float("inf"), 5e-324):
+        a, b = _rsqrt0_float(x), mod._rsqrt0(x)
+        assert a == b or (a != a and b != b), x

@@ -65,11 +65,19 @@ class _MathAsNumpy:
 _MATH_AS_NUMPY = _MathAsNumpy()
 
 
+def _rsqrt0_float(x: float) -> float:
+    """The generated ``_rsqrt0`` on a float: its scalar branch, without ``numpy.ndim``."""
+    return 1.0 / math.sqrt(x) if x > 0 else 0.0
+
+
 def _scalar_twin(module: ModuleType, code: CodeType) -> ModuleType:
     twin = ModuleType(module.__name__ + "_pointwise")
     twin.__file__ = getattr(module, "__file__", None)
     exec(code, twin.__dict__)
-    twin.__dict__["numpy"] = _MATH_AS_NUMPY  # looked up at each call: after the import
+    # globals are looked up at each call, so these replace the imported names
+    twin.__dict__["numpy"] = _MATH_AS_NUMPY
+    if "_rsqrt0" in twin.__dict__:  # thousands of calls per Jacobian of the turn-slip MF
+        twin.__dict__["_rsqrt0"] = _rsqrt0_float
     return twin
 
 
