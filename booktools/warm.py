@@ -32,20 +32,23 @@ VARIANTS = [
 ]
 
 
-def _warm(variant: tuple[str, str, bool, str]) -> tuple[tuple, float, bool]:
+def _warm(variant: tuple[str, str, bool, str]) -> tuple[tuple, float, bool, str]:
     from shimmylib.symbolic.numeric import load_numeric
+    from shimmylib.symbolic.pointwise import pointwise
 
     t0 = time.perf_counter()
-    _, generated = load_numeric(*variant)
-    return variant, time.perf_counter() - t0, generated
+    mod, generated = load_numeric(*variant)
+    backend = pointwise(mod).backend  # and its C library, built once here
+    return variant, time.perf_counter() - t0, generated, backend
 
 
 def main(workers: int = 2) -> None:
     t0 = time.perf_counter()
     with ProcessPoolExecutor(workers) as pool:
-        for (kind, tyre, lateral, zeta7), dt, generated in pool.map(_warm, VARIANTS):
+        for (kind, tyre, lateral, zeta7), dt, generated, backend in pool.map(_warm, VARIANTS):
             what = "generated" if generated else "cached"
-            print(f"{kind:8s} {tyre:5s} lateral={lateral!s:5s} {zeta7}: {what} in {dt:.1f} s")
+            print(f"{kind:8s} {tyre:5s} lateral={lateral!s:5s} {zeta7}: {what} in {dt:.1f} s; "
+                  f"{backend}")  # fmt: skip
     print(f"model code ready in {time.perf_counter() - t0:.1f} s")
 
 

@@ -176,8 +176,10 @@ def _unseal(data: bytes, key: str) -> tuple[str | None, str]:
     return text, ""
 
 
-def _execute(modname: str, code: CodeType, filename: str | None) -> ModuleType:
-    """A new module ``modname`` holding the result of running ``code``."""
+def _execute(
+    modname: str, code: CodeType, filename: str | None, text: str | None = None
+) -> ModuleType:
+    """A new module ``modname`` holding the result of running ``code`` (from ``text``)."""
     spec = importlib.util.spec_from_loader(modname, loader=None, origin=filename)
     assert spec is not None
     module = importlib.util.module_from_spec(spec)
@@ -185,6 +187,7 @@ def _execute(modname: str, code: CodeType, filename: str | None) -> ModuleType:
         module.__file__ = filename
     exec(code, module.__dict__)
     module.__dict__["__code_object__"] = code  # run again by .pointwise on Python floats
+    module.__dict__["__source__"] = text  # what .compiled translates: the text that ran
     return module
 
 
@@ -254,7 +257,7 @@ def load_module(stem: str, key: str, build: Callable[[], str]) -> tuple[ModuleTy
         if text is not None:
             # run the bytes that were checked, not a second read of the file
             try:
-                module = _execute(modname, compile(text, str(path), "exec"), str(path))
+                module = _execute(modname, compile(text, str(path), "exec"), str(path), text)
             except Exception as exc:
                 reason = f"fails to import ({type(exc).__name__}: {exc})"
             else:
@@ -284,7 +287,7 @@ def load_module(stem: str, key: str, build: Callable[[], str]) -> tuple[ModuleTy
         name = f"<shimmylib generated {path.name}>"
         linecache.cache[name] = (len(text), None, text.splitlines(keepends=True), name)
         code = compile(text, name, "exec")
-    return _register(modname, _execute(modname, code, filename)), True
+    return _register(modname, _execute(modname, code, filename, text)), True
 
 
 def _register(modname: str, module: ModuleType) -> ModuleType:

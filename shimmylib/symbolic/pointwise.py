@@ -105,21 +105,56 @@ def _dispatch(batched, scalar):
     return call
 
 
-class PointwiseModule:
-    """A generated module whose functions take the float route at a single point.
+# A call into C costs about 10 us of Python around it, the float twin about 0.2 us
+# per statement: at a single point, functions shorter than this stay on the twin
+# (measured on m and mct: the twin wins below 60-100 statements, C above).
+SINGLE_POINT_C_FROM = 80
 
-    Attributes that are not generated functions (``NAME``, ``STATES``, ...) are
-    the module's own. ``module`` is the numpy module itself, ``twin`` the same
-    code on floats (called without the fallback to numpy).
+
+def _compiled_first(compiled, fallback):
+    """The C function; the Python route for what it does not take (odd shapes), and
+    for single points of short functions."""
+    short = compiled.statements < SINGLE_POINT_C_FROM
+
+    def call(X, P, *args):
+        if not args and not (short and (X is None or _ndim(X) == 1) and _ndim(P) == 1):
+            try:
+                return compiled(X, P)
+            except (ValueError, TypeError):
+                pass  # the Python route raises its own error, or copes
+        return fallback(X, P, *args)
+
+    call.__name__ = compiled.__name__
+    call.__doc__ = fallback.__doc__
+    call.__wrapped__ = fallback
+    return call
+
+
+class PointwiseModule:
+    """A generated module whose functions take the fastest route available.
+
+    With a C compiler the functions are compiled (:mod:`.compiled`) and serve
+    single points and batches alike; otherwise a single point takes the float
+    twin and a batch the numpy code. Attributes that are not generated
+    functions (``NAME``, ``STATES``, ...) are the module's own. ``module`` is
+    the numpy module itself, ``twin`` the same code on floats (called without
+    the fallback to numpy), ``compiled`` the C functions (or None) and
+    ``backend`` says which route single points take, with the reason.
     """
 
     def __init__(self, module: ModuleType, code: CodeType):
+        from .compiled import compiled_functions
+
         self.module = module
         self.twin = _scalar_twin(module, code)
+        self.compiled = compiled_functions(module)
+        self.backend = module.__dict__.get("__compiled_note__", "python")
         for name, fn in vars(module).items():
             if callable(fn) and getattr(fn, "__module__", None) == module.__name__:
                 if not name.startswith("_"):
-                    setattr(self, name, _dispatch(fn, getattr(self.twin, name)))
+                    python = _dispatch(fn, getattr(self.twin, name))
+                    c = (self.compiled or {}).get(name)
+                    setattr(self, name, python if c is None else _compiled_first(c, python))
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self.module, name)
