@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import ast
+import functools
 import json
 import re
 from pathlib import Path
@@ -77,7 +78,8 @@ def test_the_toolkit_never_imports_the_thesis_layer():
     assert not bad, bad
 
 
-def _defined_names(package: str) -> set[str]:
+@functools.cache  # asked once per module of the package: parse the package once
+def _defined_names(package: str) -> frozenset[str]:
     """Every name a package defines: functions, classes, module and attribute assignments."""
     names: set[str] = set()
     for m, path in MODULES.items():
@@ -92,7 +94,7 @@ def _defined_names(package: str) -> set[str]:
                 names.add(node.attr)
             elif isinstance(node, ast.arg):
                 names.add(node.arg)
-    return names
+    return frozenset(names)
 
 
 def test_no_module_reads_the_underscore_names_of_another_package():
