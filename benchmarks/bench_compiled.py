@@ -8,7 +8,7 @@ twin and in C, and per point on a batch of 640 points (a collocation mesh of
 160 x 4) in numpy and in C; the ratios are Python / C.
 
 Part 2, in child processes (``SHIMMYLIB_COMPILE`` is read when a model loads):
-whole computations with the C route on and off, best of ``--repeat`` runs:
+whole computations with the C route on and off, in turn, best of ``--repeat``:
 model m's cycle branch with 160 mesh intervals (the AUTO-07p comparison of
 bench_vs_auto.py), the Hopf curves of mct with lateral flexibility at 100 km/h
 in (e, k_psi) (one of ch5/turn-slip-lateral's twelve maps), and 10 s of mct's
@@ -109,20 +109,23 @@ def part2(repeat: int) -> None:
     print("\nPart 2: whole computations, best of", repeat, "(s)")
     print(f"  {'computation':26s} {'Python':>8s} {'C':>8s} {'ratio':>6s}")
     for label, setup in _WORK.items():
-        times = {}
-        for flag in ("0", "1"):
-            env = dict(os.environ, SHIMMYLIB_COMPILE=flag, OMP_NUM_THREADS="1",
-                       OPENBLAS_NUM_THREADS="1")  # fmt: skip
-            out = subprocess.run([sys.executable, "-c", setup + _TIMER.format(repeat=repeat)],
-                                 env=env, capture_output=True, text=True, check=True)  # fmt: skip
-            times[flag] = float(out.stdout.split()[-1])
+        times = {"0": float("inf"), "1": float("inf")}
+        # the two routes in turn, so that a slower spell of the machine hits both
+        for _ in range(repeat):
+            for flag in ("0", "1"):
+                env = dict(os.environ, SHIMMYLIB_COMPILE=flag, OMP_NUM_THREADS="1",
+                           OPENBLAS_NUM_THREADS="1")  # fmt: skip
+                code = setup + _TIMER.format(repeat=1)
+                out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                                     text=True, check=True)  # fmt: skip
+                times[flag] = min(times[flag], float(out.stdout.split()[-1]))
         print(f"  {label:26s} {times['0']:8.2f} {times['1']:8.2f} {times['0'] / times['1']:6.2f}")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--all", action="store_true", help="mctr (lateral) too")
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     from shimmylib.symbolic import compiled
 

@@ -155,3 +155,19 @@ def test_without_a_compiler_the_python_routes_serve(tmp_path, monkeypatch):
                          compile(SOURCE, "<t>", "exec"))  # fmt: skip
     assert pw.compiled is None and pw.backend == "no C compiler"
     np.testing.assert_array_equal(pw.f_val(np.array([4.0]), np.array([2.0]))[0][:2], [2.0, 0.5])
+
+
+@needs_cc
+def test_every_route_the_model_picks_gives_the_numpy_result():
+    """Single points, small batches (C) and large ones (numpy for the Magic Formula,
+    C for the equations of motion) through the model's dispatch agree with numpy."""
+    model = sl.trailing_wheel("mct", lateral=True)
+    mod = model._mod
+    rng = np.random.default_rng(3)
+    P, calls = _arguments(model, rng)
+    for name in ("mf_grad_s", "dyn_jac_x", "slips_jac"):
+        arg = calls[name]
+        for m in (0, 13, 300):
+            X = arg if m == 0 else arg[:, None] * (1 + 0.01 * rng.standard_normal((1, m)))
+            for a, b in zip(getattr(mod, name)(X, P), getattr(mod.module, name)(X, P), strict=True):
+                np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * (1 + np.abs(b).max()))

@@ -26,6 +26,7 @@ import ctypes
 import hashlib
 import math
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -255,6 +256,9 @@ class CompiledFunction:
         self._ret = [list(spec.outputs).index(o) for o in spec.order]
         self._need_x, self._need_p = spec.max_index["X"] + 1, spec.max_index["P"] + 1
         self.statements = len(spec.lines)
+        body = "\n".join(spec.lines)  # for the choice of route (see .pointwise)
+        self.calls = len(re.findall(r"\b(?:atan|acos|sin|cos|tan|sqrt|pow)\(", body))
+        self.operations = len(re.findall(r" [-+*/] ", body))
         # the returned outputs of one point: (start, end, shape) in the output block
         spans = [
             (off, off + math.prod(d), d) for d, off in zip(self._dims, self._offsets, strict=True)

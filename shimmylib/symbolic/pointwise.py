@@ -105,22 +105,35 @@ def _dispatch(batched, scalar):
     return call
 
 
-# A call into C costs about 10 us of Python around it, the float twin about 0.2 us
-# per statement: at a single point, functions shorter than this stay on the twin
-# (measured on m and mct: the twin wins below 60-100 statements, C above).
+# Which route is quicker, measured per function (benchmarks/bench_compiled.py, models
+# m, mct and mctr): a call into C costs about 10 us of Python around it and the float
+# twin about 0.2 us per statement, so at a single point functions shorter than
+# SINGLE_POINT_C_FROM statements stay on the twin. Small batches go to C: numpy pays
+# microseconds per operation there (a Hopf curve's 13-20 columns: 1.5 ms for the
+# turn-slip Magic Formula's gradient). On large batches numpy's vectorised arctan and
+# sin beat the C library's point by point: the Magic Formula (a library call per 5-10
+# operations) stays on numpy there (C 0.7-1.1x at 640 points, 0.7x on a stability
+# grid of 6916), the arithmetic of the equations of motion goes to C (1.1-2.6x).
 SINGLE_POINT_C_FROM = 80
+LARGE_BATCH = 256  # points
+LARGE_BATCH_C_CALLS_PER_OPERATION = 0.09  # at most, for C on a large batch
 
 
 def _compiled_first(compiled, fallback):
-    """The C function; the Python route for what it does not take (odd shapes), and
-    for single points of short functions."""
-    short = compiled.statements < SINGLE_POINT_C_FROM
+    """The C function where it is the quicker route (see above); the Python route
+    otherwise, and for what C does not take (odd shapes)."""
+    single_c = compiled.statements >= SINGLE_POINT_C_FROM
+    large_c = compiled.calls <= LARGE_BATCH_C_CALLS_PER_OPERATION * compiled.operations
 
     def call(X, P, *args):
-        if not args and not (short and (X is None or _ndim(X) == 1) and _ndim(P) == 1):
+        if X is None or _ndim(X) == 1:
+            use_c = single_c if _ndim(P) == 1 else True
+        else:
+            use_c = large_c or X.size < LARGE_BATCH * X.shape[0]
+        if use_c and not args:
             try:
                 return compiled(X, P)
-            except (ValueError, TypeError):
+            except (ValueError, TypeError, AttributeError):
                 pass  # the Python route raises its own error, or copes
         return fallback(X, P, *args)
 
