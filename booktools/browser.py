@@ -44,6 +44,7 @@ DESKTOP = (1280, 900)
 NARROW = (390, 844)
 PAGE_LOAD_TIMEOUT = 60  # s, per page
 SETTLE_TIMEOUT = 30  # s, per page: MathJax typesetting, images, widget views
+NARROW_SETTLE = 3.0  # s: how long an overflow at the narrow width may take to go away
 PDF_PAGE = "ch5/hopf-and-pitchfork.html"  # the chapter printed to PDF
 _SKIP_PAGES = {"genindex.html", "search.html"}
 
@@ -414,8 +415,15 @@ def _check_page(d, base: str, page: str, out: Path | None, narrow: bool) -> Page
             "Emulation.setDeviceMetricsOverride",
             {"width": w, "height": h, "deviceScaleFactor": 1, "mobile": True},
         )
-        _settle(d)  # the responsive layout settles
-        rep.problems += [f"at {w} px: {s}" for s in d.execute_script(_OVERFLOW)]
+        _settle(d)
+        found = d.execute_script(_OVERFLOW)
+        # the theme's responsive layout may still be moving (the sidebars leave the
+        # screen): only what is still outside after NARROW_SETTLE seconds is a finding
+        deadline = time.monotonic() + NARROW_SETTLE
+        while found and time.monotonic() < deadline:
+            time.sleep(0.25)
+            found = d.execute_script(_OVERFLOW)
+        rep.problems += [f"at {w} px: {s}" for s in found]
         if out is not None:
             _full_screenshot(d, out / "screenshots" / f"{stem}.{w}px.png", w, mobile=True)
         d.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
