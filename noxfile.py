@@ -21,7 +21,6 @@ PINS = ("-c", "environment/requirements.txt")
 HTML = ROOT / "build" / "book" / "_build" / "html"
 
 nox.options.default_venv_backend = "uv|virtualenv"
-
 nox.options.sessions = ["lint", "tests", "notebooks", "book"]
 nox.options.error_on_missing_interpreters = True
 

@@ -93,8 +93,9 @@ def _module_in(folder, source=SOURCE):
     path.write_text(source)
     mod = ModuleType("demo_gen")
     mod.__file__ = str(path)
-    exec(compile(source, str(path), "exec"), mod.__dict__)
-    mod.__dict__["__source__"] = source
+    code = compile(source, str(path), "exec")
+    exec(code, mod.__dict__)
+    mod.__dict__.update(__source__=source, __code_object__=code)
     return mod
 
 
@@ -121,13 +122,17 @@ def test_code_outside_the_subset_is_refused_by_name():
 
 
 @needs_cc
-def test_bad_shapes_are_refused_and_the_model_falls_back(monkeypatch):
+def test_bad_shapes_are_refused_and_the_model_falls_back():
     model = sl.trailing_wheel("m")
-    f = model._mod.compiled["slips_val"]
+    P = model.param_vector()
+    f = model._mod.compiled["dyn_jac"]
     with pytest.raises(ValueError, match="reads"):
-        f(np.zeros(1), model.param_vector())  # too short: C would read past the end
+        f(np.zeros((1, 3)), P)  # too short: C would read past the end
     with pytest.raises(ValueError, match="X is None"):
-        f(None, model.param_vector())
+        f(None, P)
+    # through the model's dispatch the numpy code gets the call, and raises its own error
+    with pytest.raises(IndexError):
+        model._mod.dyn_jac(np.zeros((1, 3)), P)
 
 
 @needs_cc
@@ -151,8 +156,7 @@ def test_without_a_compiler_the_python_routes_serve(tmp_path, monkeypatch):
     mod = _module_in(tmp_path)
     assert compiled.compiled_functions(mod) is None
     assert mod.__compiled_note__ == "no C compiler"
-    pw = PointwiseModule(mod, mod.__code_object__ if "__code_object__" in vars(mod) else
-                         compile(SOURCE, "<t>", "exec"))  # fmt: skip
+    pw = PointwiseModule(mod, mod.__code_object__)
     assert pw.compiled is None and pw.backend == "no C compiler"
     np.testing.assert_array_equal(pw.f_val(np.array([4.0]), np.array([2.0]))[0][:2], [2.0, 0.5])
 

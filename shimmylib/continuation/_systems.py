@@ -142,9 +142,14 @@ def jac_dirs(sys: ODE, x: np.ndarray, p: Mapping, vs: Sequence[np.ndarray]) -> l
     return out
 
 
+def _param_step(value: float) -> float:
+    """The step of the central differences in a parameter."""
+    return 1e-6 * max(1.0, abs(value))
+
+
 def jac_pdir(sys: ODE, x: np.ndarray, p: Mapping, name: str) -> np.ndarray:
     """dJ/dp[name] by central differences."""
-    h = 1e-6 * max(1.0, abs(p[name]))
+    h = _param_step(p[name])
     qp, qm = dict(p), dict(p)
     qp[name] += h
     qm[name] -= h
@@ -177,8 +182,9 @@ def second_derivatives(
     )
     P0 = sys.param_vector(p)
     P = np.repeat(P0[:, None], 2 * n + 2 * k, axis=1)
-    index = [sys.param_names.index(nm) for nm in names]
-    hp = [1e-6 * max(1.0, abs(p[nm])) for nm in names]  # as jac_pdir
+    where = {nm: i for i, nm in enumerate(sys.param_names)}
+    index = [where[nm] for nm in names]
+    hp = [_param_step(p[nm]) for nm in names]
     for j, (i, hj) in enumerate(zip(index, hp, strict=True)):
         P[i, 2 * n + 2 * j] = P0[i] + hj
         P[i, 2 * n + 2 * j + 1] = P0[i] - hj
@@ -378,11 +384,11 @@ def first_lyapunov(
     terms = (np.vdot(pv, Cqqqb), -2 * np.vdot(pv, Bqr), np.vdot(pv, Bqbs))
     val = sum(terms)
     if noise is not None:
-        noise.append(_l1_noise(J_at, A, (h1, h2), (Da, Db), (r, sv), q, omega, pv))
+        noise.append(_l1_noise(J_at, A, (h1, h2), (Da, Db), (D2a, D2b), (r, sv), q, omega, pv))
     return float(val.real / (2 * omega)), pv
 
 
-def _l1_noise(J_at, A, hs, Ds, rs, q, omega: float, pv: np.ndarray) -> float:
+def _l1_noise(J_at, A, hs, Ds, D2s, rs, q, omega: float, pv: np.ndarray) -> float:
     """Differencing error of l1, from the rounding measured in the Jacobians themselves.
 
     The second difference at the small step h1 would be h1^2 D2 up to O(h1^4); what
@@ -393,13 +399,9 @@ def _l1_noise(J_at, A, hs, Ds, rs, q, omega: float, pv: np.ndarray) -> float:
     """
     h1, h2 = hs
     rnd = np.zeros_like(A)
-
-    def second(h: float, u: str) -> np.ndarray:
-        return J_at[h, u] - 2 * A + J_at[-h, u]
-
-    for u in ("a", "b"):
-        d2 = (4.0 * second(h2, u) - 0.25 * second(2 * h2, u)) / (3.0 * h2**2)
-        rnd = np.maximum(rnd, np.abs(second(h1, u) - h1**2 * d2) / 4.0)
+    for u, d2 in zip(("a", "b"), D2s, strict=True):  # d2: the Richardson second difference
+        left = J_at[h1, u] - 2 * A + J_at[-h1, u] - h1**2 * d2
+        rnd = np.maximum(rnd, np.abs(left) / 4.0)
     e1, e2 = rnd / h1, 3.0 * rnd / h2**2  # entrywise errors of D and of the second difference
     w = np.abs(pv)
     v = np.abs(q.real) + np.abs(q.imag)

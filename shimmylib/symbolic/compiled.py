@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import ast
 import ctypes
+import functools
 import hashlib
 import math
 import os
-import re
 import shutil
 import subprocess
 import tempfile
@@ -83,6 +83,7 @@ class _Function:
         self.order: list[str] = []
         self.max_index = {"X": -1, "P": -1}
         self.lines: list[str] = []
+        self.calls = self.operations = 0  # library calls and arithmetic (route choice)
         for st in fn.body:
             self._statement(st)
         if not self.order:
@@ -156,10 +157,12 @@ class _Function:
         if isinstance(e, ast.BinOp):
             left, right = self._expr(e.left), self._expr(e.right)
             if isinstance(e.op, ast.Pow):
+                self.calls += 1
                 return f"pow({left}, {right})"
             op = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/"}.get(type(e.op))
             if op is None:
                 raise Unsupported(f"{self.name}: operator {type(e.op).__name__}")
+            self.operations += 1
             return f"({left} {op} {right})"
         if isinstance(e, ast.UnaryOp) and isinstance(e.op, ast.USub | ast.UAdd):
             return (
@@ -168,15 +171,19 @@ class _Function:
                 else self._expr(e.operand)
             )
         if isinstance(e, ast.Call) and not e.keywords:
-            fname = e.func.attr if isinstance(e.func, ast.Attribute) else getattr(e.func, "id", "")
-            owner = ast.unparse(e.func.value) if isinstance(e.func, ast.Attribute) else ""
+            f = e.func
+            if isinstance(f, ast.Attribute) and isinstance(f.value, ast.Name):
+                fname, owner = f.attr, f.value.id  # numpy.arctan, math.sqrt
+            else:
+                fname, owner = getattr(f, "id", ""), ""  # _rsqrt0
             c = _C_FUNCTIONS.get(fname)
             if (
                 c is None
                 or owner not in ("", "numpy", "math")
                 or (owner == "") != (fname == "_rsqrt0")
             ):
-                raise Unsupported(f"{self.name}: call {ast.unparse(e.func)}")
+                raise Unsupported(f"{self.name}: call {ast.unparse(f)}")
+            self.calls += 1
             return f"{c}({', '.join(self._expr(a) for a in e.args)})"
         if isinstance(e, ast.Attribute) and ast.unparse(e) in ("numpy.pi", "math.pi"):
             return repr(math.pi)
@@ -255,10 +262,8 @@ class CompiledFunction:
         self._size = sum(math.prod(d) for d in self._dims)
         self._ret = [list(spec.outputs).index(o) for o in spec.order]
         self._need_x, self._need_p = spec.max_index["X"] + 1, spec.max_index["P"] + 1
-        self.statements = len(spec.lines)
-        body = "\n".join(spec.lines)  # for the choice of route (see .pointwise)
-        self.calls = len(re.findall(r"\b(?:atan|acos|sin|cos|tan|sqrt|pow)\(", body))
-        self.operations = len(re.findall(r" [-+*/] ", body))
+        # for the choice of route (see .pointwise)
+        self.statements, self.calls, self.operations = len(spec.lines), spec.calls, spec.operations
         # the returned outputs of one point: (start, end, shape) in the output block
         spans = [
             (off, off + math.prod(d), d) for d, off in zip(self._dims, self._offsets, strict=True)
@@ -329,6 +334,7 @@ def _compiler() -> str | None:
     return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
 
 
+@functools.cache  # once per process: it runs the compiler
 def _compiler_id(cc: str) -> str:
     try:
         out = subprocess.run([cc, "--version"], capture_output=True, text=True, timeout=30)

@@ -111,9 +111,10 @@ def _dispatch(batched, scalar):
 # SINGLE_POINT_C_FROM statements stay on the twin. Small batches go to C: numpy pays
 # microseconds per operation there (a Hopf curve's 13-20 columns: 1.5 ms for the
 # turn-slip Magic Formula's gradient). On large batches numpy's vectorised arctan and
-# sin beat the C library's point by point: the Magic Formula (a library call per 5-10
+# sin beat the C library's point by point: the Magic Formula (a library call per 3-6
 # operations) stays on numpy there (C 0.7-1.1x at 640 points, 0.7x on a stability
-# grid of 6916), the arithmetic of the equations of motion goes to C (1.1-2.6x).
+# grid of 6916), and so do the equations of motion of model m (0.8-1.1x); the long
+# arithmetic of those of mct and mctr (a call per 15-70 operations) goes to C (1.9-2.6x).
 SINGLE_POINT_C_FROM = 80
 LARGE_BATCH = 256  # points
 LARGE_BATCH_C_CALLS_PER_OPERATION = 0.09  # at most, for C on a large batch
@@ -129,11 +130,12 @@ def _compiled_first(compiled, fallback):
         if X is None or _ndim(X) == 1:
             use_c = single_c if _ndim(P) == 1 else True
         else:
-            use_c = large_c or X.size < LARGE_BATCH * X.shape[0]
+            shape = np.shape(X)
+            use_c = large_c or math.prod(shape[1:]) < LARGE_BATCH
         if use_c and not args:
             try:
                 return compiled(X, P)
-            except (ValueError, TypeError, AttributeError):
+            except (ValueError, TypeError):
                 pass  # the Python route raises its own error, or copes
         return fallback(X, P, *args)
 
@@ -152,7 +154,7 @@ class PointwiseModule:
     functions (``NAME``, ``STATES``, ...) are the module's own. ``module`` is
     the numpy module itself, ``twin`` the same code on floats (called without
     the fallback to numpy), ``compiled`` the C functions (or None) and
-    ``backend`` says which route single points take, with the reason.
+    ``backend`` says whether they were compiled, or why not.
     """
 
     def __init__(self, module: ModuleType, code: CodeType):
