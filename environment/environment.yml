@@ -87,6 +87,7 @@ dependencies:
       - pygments==2.21.0
       - pyparsing==3.3.3
       - pysocks==1.7.1
+      - pytest-timeout==2.4.0
       - pytest-xdist==3.9.0
       - pytest==9.2.0
       - python-dateutil==4.0.0

@@ -10,6 +10,7 @@ sets up the grid of cases, times them and reports progress.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import time
 import warnings
@@ -78,6 +79,19 @@ def _one_case(case: tuple, P: Mapping[str, float], xi: np.ndarray, options: dict
     return out, [str(w.message) for w in caught]
 
 
+def _worker_context() -> multiprocessing.context.BaseContext:
+    """Workers forked from a fresh single-threaded server, not from this process.
+
+    Forking the caller itself (a Jupyter kernel, a pytest-xdist worker) copies a
+    process that runs other threads: a lock one of them held at the fork stays
+    held in the child for ever, and the child hangs. The fork server imports
+    this module and the models once; every worker is a fork of it.
+    """
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload([__name__, "shimmylib.models"])
+    return ctx
+
+
 def energy_polar_cases(
     frequencies: Iterable[float] = (5.0, 10.0, 20.0),
     *,
@@ -119,8 +133,6 @@ def energy_polar_cases(
         boundary search (points without a periodic response, unresolved
         roots) are re-issued here.
     """
-    from .. import models  # noqa: F401 - imported once here, inherited by forked workers
-
     if int(n_rays) < 8:
         raise ValueError(f"n_rays must be at least 8 for a closed curve, got {n_rays!r}")
     P = dict(load_parameters() if params is None else params)
@@ -156,7 +168,7 @@ def energy_polar_cases(
     else:
         # the large amplitudes of the belt model take longest: submit them first
         order = sorted(cases, key=lambda c: (-c[3], c[0] != "mctr"))
-        with ProcessPoolExecutor(min(n_workers, len(cases))) as pool:
+        with ProcessPoolExecutor(min(n_workers, len(cases)), mp_context=_worker_context()) as pool:
             futures = [pool.submit(_one_case, c, P, xi, options) for c in order]
             for fut in as_completed(futures):
                 report(*fut.result())
