@@ -56,7 +56,8 @@ def tests(session: nox.Session) -> None:
     # the model code, once on both cores, before the tests that build models run
     # (cold: about 30 s; two workers would otherwise generate the same model side by side)
     session.run("python", "-m", "booktools.warm")
-    session.run("pytest", "-n", "2", "--durations=15", *(session.posargs or ["tests"]))
+    session.run("pytest", "-n", "2", "--durations=15", "-o", "faulthandler_timeout=30",
+                *(session.posargs or ["tests"]))  # fmt: skip
 
 
 SCORECARD = "book_tests/test_notebooks.py::test_notebook_executes[scorecard.ipynb]"

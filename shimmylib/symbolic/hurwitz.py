@@ -12,6 +12,8 @@ from collections.abc import Sequence
 
 import sympy as sp
 
+from .reproducible import reproducible
+
 __all__ = ["hurwitz_determinants", "hurwitz_matrix", "lienard_chipart"]
 
 
@@ -41,6 +43,7 @@ def hurwitz_matrix(poly: sp.Poly | Sequence) -> sp.Matrix:
     return H
 
 
+@reproducible
 def hurwitz_determinants(poly: sp.Poly | Sequence, factor: bool = True) -> list[sp.Expr]:
     """Leading principal minors ``Delta_1 ... Delta_n`` of the Hurwitz matrix.
 
@@ -62,6 +65,7 @@ def hurwitz_determinants(poly: sp.Poly | Sequence, factor: bool = True) -> list[
     return out
 
 
+@reproducible
 def lienard_chipart(poly: sp.Poly | Sequence, factor: bool = True) -> dict[str, sp.Expr]:
     """Lienard-Chipart conditions: all returned expressions must be positive.
 

@@ -14,6 +14,7 @@ from functools import cache
 import sympy as sp
 
 from .hurwitz import lienard_chipart
+from .reproducible import reproducible
 from .trailing_wheel import characteristic_polynomial
 from .tyre import SYMBOLS
 
@@ -21,6 +22,7 @@ __all__ = ["AnalyticBoundaries", "analytic_boundaries", "hurwitz_conditions"]
 
 
 @cache
+@reproducible
 def hurwitz_conditions(
     tyre: str = "straight_tangent", lateral: bool = False, undamped: bool = True
 ) -> dict[str, sp.Expr]:
@@ -77,6 +79,7 @@ class AnalyticBoundaries:
 
 
 @cache
+@reproducible
 def analytic_boundaries(lateral: bool = False) -> AnalyticBoundaries:
     """Derive the analytic stability boundaries (eq. 2.29, eqs. 2.31-2.32).
 

@@ -28,6 +28,7 @@ import sympy as sp
 import sympy.physics.mechanics as me
 
 from .lagrange import LinearSecondOrder, lagrange_equations, linearize_second_order
+from .reproducible import reproducible
 from .tyre import SYMBOLS, symbolic_tyre
 
 __all__ = [
@@ -157,6 +158,7 @@ class ClosedLoop:
 
 
 @cache
+@reproducible
 def closed_loop(tyre: str = "straight_tangent", lateral: bool = False) -> ClosedLoop:
     """Couple the trailing wheel with a string tyre (straight tangent or Kluiters).
 
@@ -202,6 +204,7 @@ def closed_loop(tyre: str = "straight_tangent", lateral: bool = False) -> Closed
 
 
 @cache
+@reproducible
 def characteristic_polynomial(
     tyre: str = "straight_tangent", lateral: bool = False, s: sp.Symbol | None = None
 ) -> sp.Poly:
