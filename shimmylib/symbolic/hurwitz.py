@@ -74,11 +74,14 @@ def lienard_chipart(poly: sp.Poly | Sequence, factor: bool = True) -> dict[str, 
     """
     c = _coeffs(poly)
     n = len(c) - 1
-    dets = hurwitz_determinants(c, factor=factor)
+    H = hurwitz_matrix(c)
     out: dict[str, sp.Expr] = {}
     for k in range(n, -1, -2):
         if k > 0:
             out[f"a_{k}"] = sp.factor(c[k]) if factor else c[k]
+    # only the alternate minors the criterion needs: factoring the others (Delta_5 of
+    # the yaw-and-lateral wheel among them) is most of the work and none of the answer
     for k in range(n - 1, 0, -2):
-        out[f"Delta_{k}"] = dets[k - 1]
+        d = H[:k, :k].det(method="berkowitz")
+        out[f"Delta_{k}"] = sp.factor(d) if factor else d
     return out
