@@ -50,7 +50,12 @@ def test_the_reaper_refuses_to_run_without_a_marker():
     assert out.returncode == 2 and "SHIMMYLIB_CI_RUN is not set" in out.stderr
 
 
-def test_the_energy_cases_fork_from_a_server_not_from_the_caller():
+def test_the_energy_cases_fork_from_a_server_not_from_the_caller(monkeypatch):
+    import multiprocessing
+
     from shimmylib.thesis.ch6_energy import _worker_context
 
     assert _worker_context().get_start_method() == "forkserver"
+    # without a fork server (Windows) the workers are spawned, never forked from here
+    monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    assert _worker_context().get_start_method() == "spawn"

@@ -85,8 +85,11 @@ def _worker_context() -> multiprocessing.context.BaseContext:
     Forking the caller itself (a Jupyter kernel, a pytest-xdist worker) copies a
     process that runs other threads: a lock one of them held at the fork stays
     held in the child for ever, and the child hangs. The fork server imports
-    this module and the models once; every worker is a fork of it.
+    this module and the models once; every worker is a fork of it. Where there
+    is no fork server (Windows), every worker starts afresh (spawn).
     """
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload([__name__, "shimmylib.models"])
     return ctx
