@@ -50,12 +50,50 @@ def test_the_reaper_refuses_to_run_without_a_marker():
     assert out.returncode == 2 and "SHIMMYLIB_CI_RUN is not set" in out.stderr
 
 
-def test_the_energy_cases_fork_from_a_server_not_from_the_caller(monkeypatch):
+def test_the_energy_cases_fork_from_a_server_where_other_threads_run(monkeypatch):
     import multiprocessing
+    import threading
 
     from shimmylib.thesis.ch6_energy import _worker_context
 
+    # a kernel or a test worker runs other threads: fork from a fresh server
+    monkeypatch.setattr(threading, "active_count", lambda: 3)
     assert _worker_context().get_start_method() == "forkserver"
-    # without a fork server (Windows) the workers are spawned, never forked from here
+    # a plain script runs none: fork itself (an unguarded script stays unguarded)
+    monkeypatch.setattr(threading, "active_count", lambda: 1)
+    assert _worker_context().get_start_method() == "fork"
+    # without fork or a fork server (Windows) the workers are spawned
     monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
     assert _worker_context().get_start_method() == "spawn"
+
+
+def test_an_unguarded_script_runs_the_energy_cases_in_parallel(tmp_path):
+    """No ``if __name__ == "__main__"``: the workers must not run the script again."""
+    script = tmp_path / "polar.py"
+    script.write_text(
+        "from shimmylib.thesis.ch6_energy import energy_polar_cases\n"
+        "cs = energy_polar_cases((20.0,), tyres=('mct',), speeds_kmh=(150.0,),\n"
+        "                        amplitudes_deg=(1.0, 8.0), n_rays=8, n_eta=3, workers=2)\n"
+        "print('cases', len(cs))\n"
+    )
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=300, cwd=tmp_path)  # fmt: skip
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "cases 2" in out.stdout
+
+
+def test_an_unguarded_script_with_a_thread_is_told_what_to_do(tmp_path):
+    """With another thread running, the workers start afresh: say how to guard the script."""
+    script = tmp_path / "polar_threaded.py"
+    script.write_text(
+        "import threading, time\n"
+        "threading.Thread(target=time.sleep, args=(30,), daemon=True).start()\n"
+        "from shimmylib.thesis.ch6_energy import energy_polar_cases\n"
+        "energy_polar_cases((20.0,), tyres=('mct',), speeds_kmh=(150.0,),\n"
+        "                   amplitudes_deg=(1.0, 8.0), n_rays=8, n_eta=3, workers=2)\n"
+    )
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=300, cwd=tmp_path)  # fmt: skip
+    assert out.returncode != 0
+    assert "RuntimeError: a worker process of energy_polar_cases ended abruptly" in out.stderr
+    assert 'if __name__ == "__main__":' in out.stderr and "workers=1" in out.stderr

@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import threading
 import time
 import warnings
 from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,15 +82,20 @@ def _one_case(case: tuple, P: Mapping[str, float], xi: np.ndarray, options: dict
 
 
 def _worker_context() -> multiprocessing.context.BaseContext:
-    """Workers forked from a fresh single-threaded server, not from this process.
+    """How the workers start: forked from this process only while it runs no other thread.
 
-    Forking the caller itself (a Jupyter kernel, a pytest-xdist worker) copies a
-    process that runs other threads: a lock one of them held at the fork stays
-    held in the child for ever, and the child hangs. The fork server imports
-    this module and the models once; every worker is a fork of it. Where there
-    is no fork server (Windows), every worker starts afresh (spawn).
+    Forking a process that runs other threads (a Jupyter kernel, a pytest-xdist
+    worker) copies it with whatever locks those threads held at that moment,
+    held for ever in the child, which then hangs. There the workers are forked
+    from a fresh single-threaded server instead, which imports this module and
+    the models once. A plain script is single-threaded and forks as before (a
+    fork server, like spawn, would run an unguarded script's body again in
+    every worker). Without a fork server (Windows) every worker is spawned.
     """
-    if "forkserver" not in multiprocessing.get_all_start_methods():
+    methods = multiprocessing.get_all_start_methods()
+    if "fork" in methods and threading.active_count() == 1:
+        return multiprocessing.get_context("fork")
+    if "forkserver" not in methods:
         return multiprocessing.get_context("spawn")
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload([__name__, "shimmylib.models"])
@@ -171,10 +178,23 @@ def energy_polar_cases(
     else:
         # the large amplitudes of the belt model take longest: submit them first
         order = sorted(cases, key=lambda c: (-c[3], c[0] != "mctr"))
-        with ProcessPoolExecutor(min(n_workers, len(cases)), mp_context=_worker_context()) as pool:
-            futures = [pool.submit(_one_case, c, P, xi, options) for c in order]
-            for fut in as_completed(futures):
-                report(*fut.result())
+        ctx = _worker_context()
+        try:
+            with ProcessPoolExecutor(min(n_workers, len(cases)), mp_context=ctx) as pool:
+                futures = [pool.submit(_one_case, c, P, xi, options) for c in order]
+                for fut in as_completed(futures):
+                    report(*fut.result())
+        except BrokenProcessPool as exc:
+            hint = (
+                " A script that calls this while other threads run starts its workers "
+                "afresh, and they run the script's body again: put it under "
+                '`if __name__ == "__main__":`, or pass workers=1.'
+                if ctx.get_start_method() != "fork"
+                else ""
+            )
+            raise RuntimeError(
+                f"a worker process of energy_polar_cases ended abruptly ({exc}).{hint}"
+            ) from exc
     return [done[c] for c in cases]
 
 
