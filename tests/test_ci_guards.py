@@ -67,33 +67,32 @@ def test_the_energy_cases_fork_from_a_server_where_other_threads_run(monkeypatch
     assert _worker_context().get_start_method() == "spawn"
 
 
-def test_an_unguarded_script_runs_the_energy_cases_in_parallel(tmp_path):
-    """No ``if __name__ == "__main__"``: the workers must not run the script again."""
-    script = tmp_path / "polar.py"
-    script.write_text(
-        "from shimmylib.thesis.ch6_energy import energy_polar_cases\n"
+def _run_script(path: Path, body: str) -> subprocess.CompletedProcess:
+    """``body``, then the energy cases of one small grid on two workers, as a script."""
+    path.write_text(
+        body + "from shimmylib.thesis.ch6_energy import energy_polar_cases\n"
         "cs = energy_polar_cases((20.0,), tyres=('mct',), speeds_kmh=(150.0,),\n"
         "                        amplitudes_deg=(1.0, 8.0), n_rays=8, n_eta=3, workers=2)\n"
         "print('cases', len(cs))\n"
     )
-    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                         timeout=300, cwd=tmp_path)  # fmt: skip
+    return subprocess.run([sys.executable, str(path)], capture_output=True, text=True,
+                          timeout=300, cwd=path.parent)  # fmt: skip
+
+
+def test_an_unguarded_script_runs_the_energy_cases_in_parallel(tmp_path):
+    """No ``if __name__ == "__main__"``: the workers must not run the script again."""
+    out = _run_script(tmp_path / "polar.py", "")
     assert out.returncode == 0, out.stderr[-2000:]
     assert "cases 2" in out.stdout
 
 
 def test_an_unguarded_script_with_a_thread_is_told_what_to_do(tmp_path):
     """With another thread running, the workers start afresh: say how to guard the script."""
-    script = tmp_path / "polar_threaded.py"
-    script.write_text(
+    thread = (
         "import threading, time\n"
         "threading.Thread(target=time.sleep, args=(30,), daemon=True).start()\n"
-        "from shimmylib.thesis.ch6_energy import energy_polar_cases\n"
-        "energy_polar_cases((20.0,), tyres=('mct',), speeds_kmh=(150.0,),\n"
-        "                   amplitudes_deg=(1.0, 8.0), n_rays=8, n_eta=3, workers=2)\n"
     )
-    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                         timeout=300, cwd=tmp_path)  # fmt: skip
+    out = _run_script(tmp_path / "polar_threaded.py", thread)
     assert out.returncode != 0
     assert "RuntimeError: a worker process of energy_polar_cases ended abruptly" in out.stderr
     assert 'if __name__ == "__main__":' in out.stderr and "workers=1" in out.stderr

@@ -88,14 +88,15 @@ def _worker_context() -> multiprocessing.context.BaseContext:
     worker) copies it with whatever locks those threads held at that moment,
     held for ever in the child, which then hangs. There the workers are forked
     from a fresh single-threaded server instead, which imports this module and
-    the models once. A plain script is single-threaded and forks as before (a
-    fork server, like spawn, would run an unguarded script's body again in
-    every worker). Without a fork server (Windows) every worker is spawned.
+    the models once. A plain script is single-threaded and forks as before, where
+    fork is the default start method (a fork server, like spawn, would run an
+    unguarded script's body again in every worker). Without a fork server
+    (Windows) every worker is spawned.
     """
-    methods = multiprocessing.get_all_start_methods()
-    if "fork" in methods and threading.active_count() == 1:
-        return multiprocessing.get_context("fork")
-    if "forkserver" not in methods:
+    default = multiprocessing.get_context()  # Python's default, or what the user set
+    if default.get_start_method() == "fork" and threading.active_count() == 1:
+        return default
+    if "forkserver" not in multiprocessing.get_all_start_methods():
         return multiprocessing.get_context("spawn")
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload([__name__, "shimmylib.models"])
