@@ -62,7 +62,8 @@ def test_the_energy_cases_fork_from_a_server_where_other_threads_run(monkeypatch
     # a plain script runs none: fork itself (an unguarded script stays unguarded)
     monkeypatch.setattr(threading, "active_count", lambda: 1)
     assert _worker_context().get_start_method() == "fork"
-    # without fork or a fork server (Windows) the workers are spawned
+    # other threads and no fork server (Windows): the workers are spawned
+    monkeypatch.setattr(threading, "active_count", lambda: 3)
     monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
     assert _worker_context().get_start_method() == "spawn"
 
