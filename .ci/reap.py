@@ -6,7 +6,7 @@ process pools they start, chromedriver and chromium, the C compiler). Reading
 ``/proc/*/environ`` finds them all, also those that left the run's process
 group (Jupyter starts each kernel in a session of its own).
 
-    python3 .ci/reap.py SIGNAL PID...   # PIDs: the callers to spare
+    python3 .ci/reap.py SIGNAL   # spares itself and its caller
 
 Prints one line per process signalled; stdlib only (runs before any install).
 SIGABRT goes to one process a second, newest first (the innermost: a kernel
@@ -47,7 +47,7 @@ def main() -> int:
         print("reap.py: SHIMMYLIB_CI_RUN is not set; nothing to find", file=sys.stderr)
         return 2
     sig = getattr(signal, sys.argv[1])
-    spare = {os.getpid(), os.getppid(), *(int(p) for p in sys.argv[2:])}
+    spare = {os.getpid(), os.getppid()}  # itself and the .ci/run shell that called it
     found = marked(f"SHIMMYLIB_CI_RUN={run}".encode(), spare)
     for _, pid, cmd in sorted(found, reverse=True):
         print(f"  {sig.name} to {pid}: {cmd}", flush=True)

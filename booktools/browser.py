@@ -48,6 +48,7 @@ SETTLE_TIMEOUT = 30  # s, per page: MathJax typesetting, images, widget views
 # s, any one request to chromedriver (selenium's default is none: a browser that
 # stops answering would hold the check for ever); above the page and script limits
 COMMAND_TIMEOUT = PAGE_LOAD_TIMEOUT + 60
+_SOCKET_DEFAULT = threading.Lock()  # check_book starts its browsers from threads
 NARROW_SETTLE = 3.0  # s: how long an overflow at the narrow width may take to go away
 PDF_PAGE = "ch5/hopf-and-pitchfork.html"  # the chapter printed to PDF
 _SKIP_PAGES = {"genindex.html", "search.html"}
@@ -144,13 +145,15 @@ def _driver(host: str):
     ):
         opts.add_argument(arg)
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
-    # the session request (which starts chromium) takes its limit from the socket default
-    default = socket.getdefaulttimeout()
-    socket.setdefaulttimeout(COMMAND_TIMEOUT)
-    try:
-        d = webdriver.Chrome(service=Service(executable_path=driver), options=opts)
-    finally:
-        socket.setdefaulttimeout(default)
+    # the session request (which starts chromium) takes its limit from the socket
+    # default, a process-wide setting: one browser at a time sets and restores it
+    with _SOCKET_DEFAULT:
+        default = socket.getdefaulttimeout()
+        socket.setdefaulttimeout(COMMAND_TIMEOUT)
+        try:
+            d = webdriver.Chrome(service=Service(executable_path=driver), options=opts)
+        finally:
+            socket.setdefaulttimeout(default)
     d.command_executor.client_config.timeout = COMMAND_TIMEOUT
     d.set_page_load_timeout(PAGE_LOAD_TIMEOUT)
     d.set_script_timeout(SETTLE_TIMEOUT + 10)

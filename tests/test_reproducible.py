@@ -4,11 +4,20 @@ from __future__ import annotations
 
 import random
 
+import pytest
 import sympy as sp
 from sympy.core import random as srandom
 
 from shimmylib.symbolic.hurwitz import lienard_chipart
 from shimmylib.symbolic.reproducible import SEED, fixed_sympy_random
+
+
+@pytest.fixture(autouse=True)
+def _keep_sympy_random():
+    """These tests seed sympy's generator; the other tests of the worker get it back."""
+    state = srandom.rng.getstate()
+    yield
+    srandom.rng.setstate(state)
 
 
 def test_the_callers_generator_state_is_given_back():

@@ -43,6 +43,12 @@ def hurwitz_matrix(poly: sp.Poly | Sequence) -> sp.Matrix:
     return H
 
 
+def _minor(H: sp.Matrix, k: int, factor: bool) -> sp.Expr:
+    """``Delta_k``: the k-th leading principal minor of ``H`` (factored if ``factor``)."""
+    d = H[:k, :k].det(method="berkowitz")
+    return sp.factor(d) if factor else d
+
+
 @reproducible
 def hurwitz_determinants(poly: sp.Poly | Sequence, factor: bool = True) -> list[sp.Expr]:
     """Leading principal minors ``Delta_1 ... Delta_n`` of the Hurwitz matrix.
@@ -57,12 +63,7 @@ def hurwitz_determinants(poly: sp.Poly | Sequence, factor: bool = True) -> list[
         large symbolic polynomials and fine for numerical evaluation.
     """
     H = hurwitz_matrix(poly)
-    n = H.shape[0]
-    out = []
-    for k in range(1, n + 1):
-        d = H[:k, :k].det(method="berkowitz")
-        out.append(sp.factor(d) if factor else d)
-    return out
+    return [_minor(H, k, factor) for k in range(1, H.shape[0] + 1)]
 
 
 @reproducible
@@ -82,6 +83,5 @@ def lienard_chipart(poly: sp.Poly | Sequence, factor: bool = True) -> dict[str, 
     # only the alternate minors the criterion needs: factoring the others (Delta_5 of
     # the yaw-and-lateral wheel among them) is most of the work and none of the answer
     for k in range(n - 1, 0, -2):
-        d = H[:k, :k].det(method="berkowitz")
-        out[f"Delta_{k}"] = sp.factor(d) if factor else d
+        out[f"Delta_{k}"] = _minor(H, k, factor)
     return out

@@ -21,8 +21,7 @@ from .tyre import SYMBOLS
 __all__ = ["AnalyticBoundaries", "analytic_boundaries", "hurwitz_conditions"]
 
 
-@cache
-@reproducible
+@cache  # its sympy work is in reproducible callees
 def hurwitz_conditions(
     tyre: str = "straight_tangent", lateral: bool = False, undamped: bool = True
 ) -> dict[str, sp.Expr]:
