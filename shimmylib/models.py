@@ -34,7 +34,7 @@ from .parameters import (
 from .symbolic.damping import StructureError
 from .symbolic.names import TYRE_MODELS
 from .symbolic.numeric import load_numeric
-from .symbolic.pointwise import pointwise
+from .symbolic.pointwise import LARGE_BATCH, LARGE_BATCH_C_CALLS_PER_OPERATION, pointwise
 from .tyres.protocol import INPUT_NAMES
 
 __all__ = [
@@ -218,6 +218,17 @@ class _Numeric:
         self._positive = rules == "positive"
         self._nonnegative = rules == "nonnegative"
         self._unit = rules == "unit_interval"
+        # every rule of a single value as open and closed bounds (nan and inf fail them
+        # too): one vector passes three comparisons, or validate says what is wrong
+        lo_open = np.where(self._positive, 0.0, -np.inf)
+        lo = np.where(self._nonnegative | self._unit, 0.0, -np.inf)
+        hi_open = np.where(self._unit, 1.0, np.inf)
+        for i, n in enumerate(self.param_names):
+            if n in _POSITIVE:
+                lo_open[i] = 0.0
+            if n == "zeta_s":
+                lo[i], hi_open[i] = 0.0, 1.0
+        self._lo_open, self._lo, self._hi_open = lo_open, lo, hi_open
         self.default_params: dict[str, float] = {}
         for n in self.param_names:
             try:
@@ -292,19 +303,28 @@ class _Numeric:
 
     def _rim_checks(self):
         """The derived rim masses and inertia this model has: (names, expression, reason)."""
+        kept = self.__dict__.get("_rims")
+        if kept is not None:
+            return kept
         ix = self._index
-        return [
+        self._rims = [
             (names, expr, why)
             for names, expr, why in _RIM_CHECKS
             if all(n in ix for n in names) and (self._mod.TYRE == "mctr" or len(names) == 2)
         ]
+        return self._rims
 
     def validate(self, P: np.ndarray) -> None:
         ix = self._index
-        if not np.all(np.isfinite(P)):
+        # the single-value rules at once; only a vector that fails them is gone through
+        # rule by rule below, for the message (a continuation validates every new step)
+        bounded = bool(
+            (P > self._lo_open).all() and (P >= self._lo).all() and (P < self._hi_open).all()
+        )
+        if not bounded and not np.all(np.isfinite(P)):
             n = self.param_names[int(np.argmin(np.isfinite(P)))]
             raise ParameterError(f"{n} = {P[ix[n]]!r} is not a finite number")
-        for name, why in _POSITIVE.items():
+        for name, why in () if bounded else _POSITIVE.items():
             if name in ix and not P[ix[name]] > 0:
                 raise ParameterError(f"{name} = {P[ix[name]]:g}: {why}")
         for names, expr, why in self._rim_checks():
@@ -328,6 +348,8 @@ class _Numeric:
                                         if n in ix)
                             + ": the modal structural damping of eqs. 4.16-4.19 is undefined"
                         )  # fmt: skip
+        if bounded:
+            return
         bad = np.nonzero(~self._kind_ok(P))[0]
         if bad.size:
             n = self.param_names[bad[0]]
@@ -389,6 +411,22 @@ def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.moveaxis(np.linalg.solve(Mb, bb)[..., 0], -1, 0)
     bb = np.moveaxis(b, (0, 1), (-2, -1))
     return np.moveaxis(np.linalg.solve(Mb, bb), (-2, -1), (0, 1))
+
+
+def _composed(fn, X: np.ndarray, P, large: bool) -> tuple[np.ndarray, ...] | None:
+    """The outputs of a composed C function; None where any is not finite (or the
+    shapes are not the C function's), so that the numpy route gives its own result,
+    and for a large batch unless ``large`` (the quicker route there, measured)."""
+    if not large and X.ndim > 1 and X.size >= LARGE_BATCH * X.shape[0]:
+        return None
+    try:
+        out = fn(X, P)
+    except (ValueError, TypeError):
+        return None
+    for a in out:
+        if not np.isfinite(a).all():
+            return None
+    return out
 
 
 class _GeneratedModel:
@@ -467,6 +505,17 @@ class TrailingWheel(_GeneratedModel, ODE):
         self._mod = mod
         self.tyre, self.lateral, self.zeta7 = tyre, lateral, zeta7
         self.generated = generated
+        # f and its Jacobians composed in C, where the parts were compiled (.symbolic.composed)
+        compiled = mod.compiled or {}
+        self._c_f = compiled.get("composed_f")
+        self._c_jac = {True: compiled.get("composed_jac"), False: compiled.get("composed_jac_x")}
+        # on large batches numpy's vectorised functions beat C's point by point where the
+        # Magic Formula stays on numpy (see .symbolic.pointwise): the composition too
+        self._c_large = all(
+            compiled[k].calls <= LARGE_BATCH_C_CALLS_PER_OPERATION * compiled[k].operations
+            for k in ("slips_jac", "mf_grad", "dyn_jac")
+            if k in compiled
+        )
         super().__init__(params=self._num.default_params, states=list(mod.STATES))
         self._num.pvec(self.params)  # refuse a bad baseline now
 
@@ -506,6 +555,10 @@ class TrailingWheel(_GeneratedModel, ODE):
 
     # -- evaluation -----------------------------------------------------------
     def _rhs(self, X: np.ndarray, P: np.ndarray) -> np.ndarray:
+        if self._c_f is not None:
+            out = _composed(self._c_f, X, P, self._c_large)
+            if out is not None:
+                return out[0]
         num, mod = self._num, self._mod
         nq = num.nq
         T = num.tyre(X, P, grad=False)
@@ -514,6 +567,11 @@ class TrailingWheel(_GeneratedModel, ODE):
         return np.concatenate([X[nq : 2 * nq], qdd, F[nq:]])
 
     def _jacs(self, X: np.ndarray, P: np.ndarray, need_p: bool = True):
+        c = self._c_jac[need_p]
+        if c is not None:
+            out = _composed(c, X, P, self._c_large)
+            if out is not None:
+                return out[1], (out[2] if need_p else None)
         num, mod = self._num, self._mod
         nq, nx = num.nq, X.shape[0]
         T, T_X, T_P = num.tyre(X, P, grad=True, grad_p=need_p)
@@ -553,6 +611,16 @@ class TrailingWheel(_GeneratedModel, ODE):
     def jac(self, x, p=None) -> np.ndarray:
         """Exact state Jacobian (n, n)."""
         return self._jacs(self._X(x), self._P(p), need_p=False)[0]
+
+    def f_and_jac(self, x, p=None) -> tuple[np.ndarray, np.ndarray]:
+        """dx/dt and the exact state Jacobian at one state ``x`` (one evaluation)."""
+        X, P = self._X(x), self._P(p)
+        c = self._c_jac[False]
+        if c is not None:
+            out = _composed(c, X, P, self._c_large)
+            if out is not None:
+                return out[0], out[1]
+        return self._rhs(X, P), self._jacs(X, P, need_p=False)[0]
 
     def jac_batch(self, X, p=None) -> np.ndarray:
         """State Jacobians at many states: (n, m) -> (m, n, n).

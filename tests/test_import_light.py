@@ -65,8 +65,13 @@ def test_the_cache_key_covers_every_module_that_generates(builds):
 
     hashed = {importlib.util.resolve_name(n, "shimmylib.symbolic") for n in numeric._SOURCES}
     # pointwise runs the generated code (on floats) and never writes any of it; compiled
-    # translates it to C, in a library named by the hash of that C, compiler and flags
-    runs_only = {"shimmylib.symbolic.pointwise", "shimmylib.symbolic.compiled"}
+    # translates it to C and composed adds the chain rule to that C, in a library named
+    # by the hash of the C, compiler and flags
+    runs_only = {
+        "shimmylib.symbolic.pointwise",
+        "shimmylib.symbolic.compiled",
+        "shimmylib.symbolic.composed",
+    }
     assert set(builds[0]["symbolic"]) - runs_only <= hashed
 
 

@@ -206,13 +206,19 @@ class _LastJacobian:
     sys: ODE
     _last: tuple | None = None
 
-    def jac_at(self, x: np.ndarray, p: Mapping) -> np.ndarray:
+    def f_jac_at(self, x: np.ndarray, p: Mapping) -> tuple[np.ndarray, np.ndarray]:
+        """f and J at (x, p), from one evaluation where the system has one."""
         key = (x.tobytes(), tuple(p.items()))
         if self._last is None or self._last[0] != key:
-            J = np.array(self.sys.jac(x, p), dtype=float)
-            J.setflags(write=False)  # shared by its callers: none may change it
-            self._last = (key, J)
-        return self._last[1]
+            f, J = self.sys.f_and_jac(x, p)
+            f, J = np.array(f, dtype=float), np.array(J, dtype=float)
+            f.setflags(write=False)  # shared by their callers: none may change them
+            J.setflags(write=False)
+            self._last = (key, f, J)
+        return self._last[1], self._last[2]
+
+    def jac_at(self, x: np.ndarray, p: Mapping) -> np.ndarray:
+        return self.f_jac_at(x, p)[1]
 
 
 class HopfSystem(_LastJacobian):
@@ -234,11 +240,11 @@ class HopfSystem(_LastJacobian):
     def residual(self, z: np.ndarray) -> np.ndarray:
         x, qr, qi, w, s = self.split(z)
         p = self.pm.values(s)
-        J = self.jac_at(x, p)
+        f, J = self.f_jac_at(x, p)
         cr, ci = self.c.real, self.c.imag
         return np.concatenate(
             [
-                self.sys.f(x, p),
+                f,
                 J @ qr + w * qi,
                 J @ qi - w * qr,
                 [cr @ qr + ci @ qi - 1.0, cr @ qi - ci @ qr],
@@ -294,7 +300,8 @@ class FoldSystem(_LastJacobian):
     def residual(self, z: np.ndarray) -> np.ndarray:
         x, v, s = self.split(z)
         p = self.pm.values(s)
-        return np.concatenate([self.sys.f(x, p), self.jac_at(x, p) @ v, [self.c @ v - 1.0]])
+        f, J = self.f_jac_at(x, p)
+        return np.concatenate([f, J @ v, [self.c @ v - 1.0]])
 
     def jacobian(self, z: np.ndarray) -> np.ndarray:
         n = self.n

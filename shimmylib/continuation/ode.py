@@ -239,6 +239,16 @@ class ODE:
             return J
         return self._numjac(np.asarray(x, dtype=float), p)
 
+    def f_and_jac(
+        self, x: np.ndarray, p: Mapping[str, float] | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``f`` and ``df/dx`` at one state, as :meth:`f` and :meth:`jac` give them.
+
+        A model that computes both in one evaluation (the generated trailing wheels)
+        overrides this; Newton steps of the Hopf and fold systems need both.
+        """
+        return self.f(x, p), self.jac(x, p)
+
     def jac_p(self, x: np.ndarray, p: Mapping[str, float] | None, name: str) -> np.ndarray:
         """Parameter derivative ``df/dp[name]`` (n,)."""
         p = self.params if p is None else p

@@ -35,6 +35,8 @@ from types import ModuleType
 
 import numpy as np
 
+from .composed import composed_source, offsets
+
 __all__ = ["CompiledFunction", "compiled_functions", "translate"]
 
 # numpy/math name -> C function (math.h, or the prelude below)
@@ -197,11 +199,7 @@ class _Function:
 
     def offsets(self) -> list[int]:
         """Where each output starts in the output block, per point (declaration order)."""
-        out, k = [], 0
-        for dims in self.outputs.values():
-            out.append(k)
-            k += math.prod(dims)
-        return out
+        return offsets(self.outputs)
 
     def c_source(self) -> str:
         body = "\n".join("        " + ln for ln in self.lines)
@@ -386,6 +384,11 @@ def compiled_functions(module: ModuleType) -> dict[str, CompiledFunction] | None
     except (Unsupported, SyntaxError) as exc:
         note["__compiled_note__"] = f"not compiled: {exc}"
         return None
+    # a trailing wheel's parts also composed into f and its Jacobians (one call each)
+    composed = composed_source(module, specs)
+    if composed is not None:
+        c_source += composed[0]
+        specs = {**specs, **composed[1]}
     key = hashlib.sha256(
         "\n".join([c_source, _compiler_id(cc), " ".join(_FLAGS)]).encode()
     ).hexdigest()[:16]

@@ -1,4 +1,4 @@
-"""The Jacobian a Hopf or fold system keeps for its latest point."""
+"""The f and Jacobian a Hopf or fold system keeps for its latest point."""
 
 import numpy as np
 import pytest
@@ -10,9 +10,9 @@ class _Counting:
     def __init__(self):
         self.calls = 0
 
-    def jac(self, x, p):
+    def f_and_jac(self, x, p):  # as ODE.f_and_jac: one evaluation gives both
         self.calls += 1
-        return np.outer(x, x) * p["a"]
+        return x * p["a"], np.outer(x, x) * p["a"]
 
 
 def test_the_same_point_is_evaluated_once_and_a_new_one_again():
@@ -27,6 +27,11 @@ def test_the_same_point_is_evaluated_once_and_a_new_one_again():
     assert holder.sys.calls == 3
     with pytest.raises(ValueError):
         J1[0, 0] = 0.0  # shared by its callers: read-only
+    f, J = holder.f_jac_at(x + 1e-15, {"a": 3.0})  # f came with the same evaluation
+    assert holder.sys.calls == 3 and J is holder.jac_at(x + 1e-15, {"a": 3.0})
+    np.testing.assert_array_equal(f, 3.0 * (x + 1e-15))
+    with pytest.raises(ValueError):
+        f[0] = 0.0
 
 
 def test_second_derivatives_in_one_batch_equal_the_name_by_name_route():
