@@ -97,6 +97,7 @@ dependencies:
       - requests==2.34.2
       - rpds-py==2026.9.1
       - ruff==0.17.7
+      - scikit-sundae==1.2.0
       - scipy==1.17.1
       - selenium==4.51.0
       - setuptools==84.2.1

@@ -646,10 +646,51 @@ class TrailingWheel(_GeneratedModel, ODE):
         """df/dp for every parameter at once: (n, n_params), columns as :attr:`param_names`."""
         return self._jacs(self._X(x), self._P(p))[1]
 
-    def ivp_functions(self, p=None, u=None):
-        """``(fun(t, x), jac(t, x))`` for :func:`scipy.integrate.solve_ivp`, parameters fixed."""
+    #: ivp_functions takes ``runs`` (see :func:`shimmylib.simulate` with a batch of states)
+    ivp_runs = True
+
+    def ivp_functions(self, p=None, u=None, runs: int = 1):
+        """``(fun(t, x), jac(t, x))`` for :func:`scipy.integrate.solve_ivp`, parameters fixed.
+
+        With ``runs`` > 1, ``x`` holds that many states one after the other, integrated
+        as one system with a block-diagonal Jacobian. ``fun.into(t, x, out)``, where the
+        model is compiled, writes f into ``out`` in place (for CVODE).
+        """
         P = self._P(p)
-        return (lambda t, x: self._rhs(x, P)), (lambda t, x: self._jacs(x, P, need_p=False)[0])
+        if runs > 1:
+            return self._ivp_runs(P, int(runs))
+        if self._c_f is None or self._c_jac[False] is None:
+            return (lambda t, x: self._rhs(x, P)), (lambda t, x: self._jacs(x, P, need_p=False)[0])
+        # the composed C functions on one buffer with P in place: most of a run's time is
+        # in these calls; a result that is not finite comes again from the numpy route
+        n = len(self.states)
+        f_at, jac_at = self._c_f.at_parameters(P, n), self._c_jac[False].at_parameters(P, n)
+
+        def fun(t, x):
+            (f,) = f_at(x)
+            return f if np.isfinite(f).all() else self._rhs(np.asarray(x, dtype=float), P)
+
+        def jac(t, x):
+            J = jac_at(x)[1]
+            return J if np.isfinite(J).all() else self._jacs(np.asarray(x), P, False)[0]
+
+        fun.into = self._c_f.into_at_parameters(P, n)  # in place, for CVODE (.analysis.cvode)
+        return fun, jac
+
+    def _ivp_runs(self, P: np.ndarray, k: int):
+        n = len(self.states)
+
+        def fun(t, y):
+            return self.f_batch(y.reshape(n, k, order="F"), P).ravel(order="F")
+
+        def jac(t, y):
+            from scipy.linalg import block_diag
+
+            return block_diag(*self.jac_batch(y.reshape(n, k, order="F"), P))
+
+        if self._c_f is not None:
+            fun.into = self._c_f.into_at_parameters(P, n, k)
+        return fun, jac
 
     # -- structure and outputs ------------------------------------------------------
     def structure(self, p=None) -> dict[str, np.ndarray]:

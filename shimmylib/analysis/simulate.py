@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.linalg import block_diag
 
 __all__ = ["SimulationError", "SimulationResult", "simulate"]
 
@@ -158,8 +159,10 @@ def simulate(
         Parameters changed from the model's own (``model.params``).
     u : callable, optional
         ``u(t) -> (6,)`` wheel-centre motion for a tyre-only model.
-    method : {"Radau", "BDF", "LSODA"} or any solve_ivp method
-        Stiff methods get the analytic Jacobian.
+    method : {"Radau", "BDF", "LSODA", "CVODE"} or any solve_ivp method
+        Stiff methods get the analytic Jacobian. "CVODE" is SUNDIALS' BDF in C
+        (scikit-sundae, see :mod:`shimmylib.analysis.cvode`): several times
+        quicker on the contact-patch models; no events and no dense output.
     t_eval : array_like, optional
         Output times; default the solver's steps.
     events : mapping name -> callable or (callable, terminal, direction)
@@ -211,6 +214,7 @@ def simulate(
             check,
             watch,
             time_limit,
+            progress,
         )
     if x0.shape != (len(states),):
         raise ValueError(
@@ -224,7 +228,7 @@ def simulate(
     fun, jac = model.ivp_functions(p, u)
 
     out = _solve(fun, jac, x0, t_span, method, t_eval, events, rtol, atol, max_step, blowup,
-                 dense_output, watch, time_limit)  # fmt: skip
+                 dense_output, watch, time_limit, progress)  # fmt: skip
     if check and out.failed:
         raise SimulationError(out.message)
     sol = out.sol
@@ -255,7 +259,7 @@ class _Outcome:
 
 
 def _solve(fun, jac, x0, t_span, method, t_eval, events, rtol, atol, max_step, blowup,
-           dense_output, watch, time_limit) -> _Outcome:  # fmt: skip
+           dense_output, watch, time_limit, progress=None) -> _Outcome:  # fmt: skip
     """solve_ivp with the named events, the blow-up stop and the watch; what happened, in words."""
     names: list[str] = []
     ev_list = []
@@ -266,6 +270,16 @@ def _solve(fun, jac, x0, t_span, method, t_eval, events, rtol, atol, max_step, b
     ev_list.append(_event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0))
     if watch is not None:
         ev_list.append(watch)
+    if method == "CVODE":
+        if events:
+            raise ValueError(
+                "method='CVODE' takes no events; use one of solve_ivp's methods "
+                "(Radau, BDF, LSODA) for a run with events"
+            )
+        if dense_output:
+            raise ValueError("method='CVODE' has no dense output; give t_eval instead")
+        return _solve_cvode(fun, jac, x0, t_span, t_eval, rtol, atol, max_step, blowup,
+                            progress, time_limit)  # fmt: skip
     kwargs = {"jac": jac} if method in STIFF_METHODS else {}
     with np.errstate(all="ignore"):
         sol = solve_ivp(
@@ -279,28 +293,55 @@ def _solve(fun, jac, x0, t_span, method, t_eval, events, rtol, atol, max_step, b
     finite = bool(np.all(np.isfinite(sol.y)))
     user_stop = sol.status == 1 and not blew and not timed_out
     completed = sol.status == 0 and finite
-    of = f"(of {t_span[1]:g} s)"
-    if timed_out:
-        message = (
-            f"stopped at the wall-time limit of {time_limit:g} s at t = {t_reached:.6g} s {of}"
-        )
-    elif blew:
-        message = (
-            f"the run blew up: a state exceeded {blowup:g} at t = {sol.t_events[i_blow][0]:.6g} s "
-            f"{of}"
-        )
-    elif not finite:
-        message = f"the states became non-finite near t = {t_reached:.6g} s {of}"
-    elif sol.status == -1:
-        message = f"the solver failed at t = {t_reached:.6g} s {of}: {sol.message}"
-    elif user_stop:
-        stop = [n for i, n in enumerate(names) if len(sol.t_events[i])]
-        message = f"stopped by event {', '.join(stop)} at t = {t_reached:.6g} s"
-    else:
-        message = f"reached t = {t_reached:.6g} s"
+    stop = [n for i, n in enumerate(names) if len(sol.t_events[i])]
+    message = _message(
+        t_span, t_reached, timed_out=timed_out, time_limit=time_limit,
+        t_blowup=sol.t_events[i_blow][0] if blew else None, blowup=blowup, finite=finite,
+        solver_failed=sol.status == -1, solver_message=sol.message,
+        stop=stop if user_stop else None,
+    )  # fmt: skip
     events_out = {n: np.asarray(sol.t_events[i]) for i, n in enumerate(names)}
     failed = not completed and not user_stop and not timed_out
     return _Outcome(sol, events_out, completed, failed, t_reached, message)
+
+
+def _message(t_span, t_reached, *, timed_out, time_limit, t_blowup, blowup, finite,
+             solver_failed, solver_message, stop) -> str:  # fmt: skip
+    """How a run ended, in words (both integrators' runs)."""
+    of = f"(of {t_span[1]:g} s)"
+    if timed_out:
+        return f"stopped at the wall-time limit of {time_limit:g} s at t = {t_reached:.6g} s {of}"
+    if t_blowup is not None:
+        return f"the run blew up: a state exceeded {blowup:g} at t = {t_blowup:.6g} s {of}"
+    if not finite:
+        return f"the states became non-finite near t = {t_reached:.6g} s {of}"
+    if solver_failed:
+        return f"the solver failed at t = {t_reached:.6g} s {of}: {solver_message}"
+    if stop:
+        return f"stopped by event {', '.join(stop)} at t = {t_reached:.6g} s"
+    return f"reached t = {t_reached:.6g} s"
+
+
+def _solve_cvode(fun, jac, x0, t_span, t_eval, rtol, atol, max_step, blowup, progress,
+                 time_limit) -> _Outcome:  # fmt: skip
+    """The run on CVODE (:mod:`.cvode`), reported as a solve_ivp run is."""
+    from types import SimpleNamespace
+
+    from .cvode import solve_cvode
+
+    with np.errstate(all="ignore"):
+        run = solve_cvode(fun, jac, x0, t_span, t_eval, rtol, atol, max_step, blowup,
+                          progress, time_limit)  # fmt: skip
+    finite = bool(np.all(np.isfinite(run.y)))
+    timed_out = run.status == "time limit"
+    completed = run.status == "completed" and finite
+    message = _message(
+        t_span, run.t_reached, timed_out=timed_out, time_limit=time_limit,
+        t_blowup=run.t_blowup, blowup=blowup, finite=finite,
+        solver_failed=run.status == "failed", solver_message=run.solver_message, stop=None,
+    )  # fmt: skip
+    sol = SimpleNamespace(t=run.t, y=run.y, sol=None)
+    return _Outcome(sol, {}, completed, not completed and not timed_out, run.t_reached, message)
 
 
 def _watch(progress, time_limit, t_end):
@@ -335,13 +376,15 @@ def _watch(progress, time_limit, t_end):
 
 
 def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_step, blowup,
-                    check, watch=None, time_limit=None) -> list[SimulationResult]:  # fmt: skip
+                    check, watch=None, time_limit=None,
+                    progress=None) -> list[SimulationResult]:  # fmt: skip
     """k runs of an autonomous model as one system with a block-diagonal Jacobian.
 
     Fewer than ``_BATCH_FROM`` runs without a watch go one after the other instead.
     """
     n, k = X0.shape
-    if 1 < k < _BATCH_FROM and watch is None:
+    # (CVODE: a batch is one callback a step for all runs, quicker from two runs on)
+    if 1 < k < _BATCH_FROM and watch is None and method != "CVODE":
         return [
             _simulate_batch(model, X0[:, [j]], t_span, params, method, t_eval, rtol, atol,
                             max_step, blowup, check)[0]
@@ -352,6 +395,8 @@ def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_s
 
     if k == 1:  # one run: the single-state functions (Python floats, see symbolic.pointwise)
         rhs, jac = model.ivp_functions(p)
+    elif getattr(model, "ivp_runs", False):  # the model stacks the runs itself
+        rhs, jac = model.ivp_functions(p, runs=k)
     else:
         P = model.param_vector(p)  # checked once, not at every step
 
@@ -359,20 +404,20 @@ def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_s
             return model.f_batch(y.reshape(n, k, order="F"), P).ravel(order="F")
 
         def jac(t, y):
-            J = model.jac_batch(y.reshape(n, k, order="F"), P)
-            out = np.zeros((n * k, n * k))
-            for j in range(k):
-                out[j * n : (j + 1) * n, j * n : (j + 1) * n] = J[j]
-            return out
+            return block_diag(*model.jac_batch(y.reshape(n, k, order="F"), P))
 
-    out = _solve(rhs, jac, X0.ravel(order="F"), t_span, method, None, None, rtol, atol,
-                 max_step, blowup, True, watch, time_limit)  # fmt: skip
+    cvode = method == "CVODE"  # no dense output: the output times themselves
+    out = _solve(rhs, jac, X0.ravel(order="F"), t_span, method, t_eval if cvode else None, None,
+                 rtol, atol, max_step, blowup, not cvode, watch, time_limit, progress)  # fmt: skip
     if check and out.failed:
         raise SimulationError(out.message)
     sol, t_reached, completed, message = out.sol, out.t_reached, out.completed, out.message
-    t = np.asarray(t_eval, dtype=float) if t_eval is not None else sol.t
-    t = t[(t >= t_span[0]) & (t <= t_reached)]
-    Y = sol.sol(t)
+    if cvode:
+        t, Y = sol.t, sol.y
+    else:
+        t = np.asarray(t_eval, dtype=float) if t_eval is not None else sol.t
+        t = t[(t >= t_span[0]) & (t <= t_reached)]
+        Y = sol.sol(t)
     runs = []
     for j in range(k):
         x = Y[j * n : (j + 1) * n]

@@ -30,6 +30,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 
@@ -288,6 +289,66 @@ class CompiledFunction:
             self._c(_BYREF(_FROM_BUFFER(buf)), 1, 0, poff, 1, 0, ooff, 1)
             return tuple([buf[ooff + a : ooff + b].reshape(d) for a, b, d in self._single])
         return self._general(X, P)
+
+    def at_parameters(self, P: np.ndarray, n: int) -> Callable[[np.ndarray], tuple]:
+        """``g(x)``: this function at one state of ``n`` entries, parameters fixed to ``P``.
+
+        One buffer with ``P`` in place serves every call (an integrator calls the
+        right-hand side some 10^5 times a run); the outputs are fresh copies.
+        """
+        P = np.array(P, dtype=float).reshape(-1)
+        if n < self._need_x or P.shape[0] < self._need_p:
+            raise ValueError(
+                f"{self.__name__} reads {self._need_x} states and {self._need_p} parameters; "
+                f"got {n} and {P.shape[0]}"
+            )
+        poff, ooff = n, n + P.shape[0]
+        buf = np.zeros(ooff + self._size)
+        buf[poff:ooff] = P
+        out = buf[ooff:]
+        ref, c = _BYREF(_FROM_BUFFER(buf)), self._c
+        spans = [(a, b, d) for a, b, d in self._single]
+
+        def g(x: np.ndarray) -> tuple:
+            buf[:poff] = x
+            out[:] = 0.0  # the generated parts write only their nonzero entries
+            c(ref, 1, 0, poff, 1, 0, ooff, 1)
+            return tuple([out[a:b].reshape(d).copy() for a, b, d in spans])
+
+        return g
+
+    def into_at_parameters(self, P: np.ndarray, n: int, runs: int = 1) -> Callable:
+        """``g(t, y, out)``: the first output written into ``out``, parameters fixed: the
+        in-place right-hand side an integrator in C calls back.
+
+        ``y`` holds ``runs`` states of ``n`` entries one after the other (a batch of
+        runs integrated as one system), and so does ``out``. No fallback: a state
+        where the code gives nan or inf passes it on to the integrator, which then
+        reports the failed step.
+        """
+        P = np.array(P, dtype=float).reshape(-1)
+        if n < self._need_x or P.shape[0] < self._need_p:
+            raise ValueError(
+                f"{self.__name__} reads {self._need_x} states and {self._need_p} parameters; "
+                f"got {n} and {P.shape[0]}"
+            )
+        m = int(runs)
+        poff, ooff = n * m, n * m + P.shape[0]
+        buf = np.zeros(ooff + self._size * m)
+        buf[poff:ooff] = P
+        a, b, _ = self._single[0]
+        x_in, rest = buf[:poff], buf[ooff:]
+        # the output is (entries, runs) in the buffer; out wants run after run
+        first = buf[ooff + a * m : ooff + b * m].reshape(b - a, m).T
+        ref, c = _BYREF(_FROM_BUFFER(buf)), self._c
+
+        def g(t: float, y: np.ndarray, out: np.ndarray) -> None:
+            x_in[:] = y
+            rest[:] = 0.0  # the generated parts write only their nonzero entries
+            c(ref, 1, n, poff, 1, 0, ooff, m)  # state entry k of run r at y[k + r n]
+            out.reshape(m, b - a)[:] = first
+
+        return g
 
     def _general(self, X, P):
         P = np.asarray(P, dtype=float)

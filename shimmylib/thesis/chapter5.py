@@ -164,6 +164,7 @@ def free_response(
     n_out: int = 2000,
     rtol: float = 1e-6,
     atol: float = 1e-8,
+    method: str = "Radau",
 ) -> SimulationResult | list[SimulationResult]:
     """Free response from an initial yaw angle (all other states zero), as on Figs. 5.4-5.10.
 
@@ -181,6 +182,9 @@ def free_response(
         Output samples per second of simulated time (from the dense output).
     rtol, atol : float
         Tolerances of the integrator.
+    method : str
+        The integrator (:func:`shimmylib.simulate`); ``"CVODE"`` for long runs of
+        the contact-patch models.
 
     Returns
     -------
@@ -191,5 +195,7 @@ def free_response(
     X0 = np.zeros((len(model.states), psi0.size))
     X0[model.states.index("psi")] = np.radians(psi0)
     t = np.linspace(0.0, t_end, int(n_out * t_end) + 1)
-    runs = simulate(model, t_end, x0=X0, t_eval=t, rtol=rtol, atol=atol, blowup=np.inf)
+    runs = simulate(
+        model, t_end, x0=X0, t_eval=t, rtol=rtol, atol=atol, blowup=np.inf, method=method
+    )
     return runs[0] if single else runs

@@ -1,0 +1,99 @@
+"""simulate(method="CVODE"): SUNDIALS' BDF against solve_ivp's Radau, and how runs end."""
+
+import time
+
+import numpy as np
+import pytest
+
+import shimmylib as sl
+from shimmylib.analysis.simulate import SimulationError
+
+
+@pytest.fixture(scope="module")
+def mct():
+    # Fig. 5.13's model: at large slip a lightly damped contact-patch mode near 1.8 kHz
+    return sl.trailing_wheel("mct").replace(F_z=5000.0, zeta_s=0.02, e=0.1855)
+
+
+def _x0(model, *psi0_deg):
+    X0 = np.zeros((len(model.states), len(psi0_deg)))
+    X0[model.states.index("psi")] = np.radians(psi0_deg)
+    return X0[:, 0] if len(psi0_deg) == 1 else X0
+
+
+def test_cvode_agrees_with_radau_on_the_stiff_contact_patch(mct):
+    t = np.linspace(0.0, 0.15, 301)
+    x0 = _x0(mct, 5.6)
+    ref = sl.simulate(mct, 0.15, x0=x0, t_eval=t, rtol=1e-9, atol=1e-11)
+    run = sl.simulate(mct, 0.15, x0=x0, t_eval=t, rtol=1e-8, atol=1e-10, method="CVODE")
+    assert run.completed and run.t_reached == 0.15
+    np.testing.assert_array_equal(run.t, t)
+    scale = np.abs(ref.x).max(axis=1, keepdims=True)
+    assert np.max(np.abs(run.x - ref.x) / scale) < 1e-5
+    # and the error shrinks with the tolerance (CVODE converges to the same solution)
+    loose = sl.simulate(mct, 0.15, x0=x0, t_eval=t, rtol=1e-5, atol=1e-7, method="CVODE")
+    assert np.max(np.abs(loose.x - ref.x) / scale) > np.max(np.abs(run.x - ref.x) / scale)
+
+
+def test_a_batch_is_its_runs_one_by_one(mct):
+    t = np.linspace(0.0, 0.3, 301)
+    both = sl.simulate(mct, 0.3, x0=_x0(mct, 5.6, 2.2), t_eval=t, rtol=1e-9, atol=1e-11,
+                       method="CVODE")  # fmt: skip
+    for psi0, run in zip((5.6, 2.2), both, strict=True):
+        one = sl.simulate(mct, 0.3, x0=_x0(mct, psi0), t_eval=t, rtol=1e-9, atol=1e-11,
+                          method="CVODE")  # fmt: skip
+        scale = np.abs(one.x).max(axis=1, keepdims=True)
+        assert np.max(np.abs(run.x - one.x) / scale) < 1e-6
+
+
+@pytest.mark.parametrize("runs", [1, 3])
+def test_the_in_place_right_hand_side_is_f(mct, runs):
+    fun, _ = mct.ivp_functions(runs=runs)
+    rng = np.random.default_rng(2)
+    y = 0.05 * rng.standard_normal(len(mct.states) * runs)
+    out = np.empty_like(y)
+    fun.into(0.0, y, out)
+    np.testing.assert_allclose(out, fun(0.0, y), rtol=1e-13, atol=1e-13 * np.abs(out).max())
+
+
+def test_a_run_that_blows_up_says_so():
+    # model m with negative trail: straight running unstable, the yaw angle grows
+    m = sl.trailing_wheel("m").replace(e=-0.05)
+    t = np.linspace(0.0, 5.0, 501)
+    for kw in ({}, {"progress": lambda t, t1: None}):  # one call into SUNDIALS, or stepping
+        with pytest.raises(SimulationError, match="the run blew up: a state exceeded 0.5"):
+            sl.simulate(m, 5.0, x0=[0.01, 0.0, 0.0], t_eval=t, blowup=0.5, method="CVODE", **kw)
+        run = sl.simulate(m, 5.0, x0=[0.01, 0.0, 0.0], t_eval=t, blowup=0.5, method="CVODE",
+                          check=False, **kw)  # fmt: skip
+        assert not run.completed and run.t_reached < 5.0
+        assert np.max(np.abs(run.x[:, -1])) == pytest.approx(0.5, rel=1e-6)
+
+
+def test_progress_and_the_wall_time_limit(mct):
+    seen = []
+    t = np.linspace(0.0, 0.2, 201)
+    run = sl.simulate(mct, 0.2, x0=_x0(mct, 5.6), t_eval=t, method="CVODE",
+                      progress=lambda t, t1: seen.append((t, t1)))  # fmt: skip
+    assert run.completed and len(seen) >= 200 and seen[-1] == (0.2, 0.2)
+    assert all(a[0] <= b[0] for a, b in zip(seen, seen[1:], strict=False))
+    t0 = time.perf_counter()
+    run = sl.simulate(mct, 60.0, x0=_x0(mct, 5.6), t_eval=np.linspace(0, 60, 6001),
+                      method="CVODE", time_limit=0.5)  # fmt: skip
+    assert time.perf_counter() - t0 < 10
+    assert not run.completed and 0 < run.t_reached < 60
+    assert run.message.startswith("stopped at the wall-time limit of 0.5 s")
+    assert run.t[-1] <= run.t_reached
+
+
+def test_steps_as_outputs_without_t_eval(mct):
+    run = sl.simulate(mct, 0.05, x0=_x0(mct, 5.6), method="CVODE")
+    assert run.completed and run.t[0] == 0.0 and run.t[-1] == 0.05
+    assert np.all(np.diff(run.t) > 0) and run.t.size > 20
+
+
+def test_what_cvode_does_not_take_is_refused(mct):
+    x0 = _x0(mct, 5.6)
+    with pytest.raises(ValueError, match="method='CVODE' takes no events"):
+        sl.simulate(mct, 0.1, x0=x0, method="CVODE", events={"up": lambda t, x: x[0]})
+    with pytest.raises(ValueError, match="method='CVODE' has no dense output"):
+        sl.simulate(mct, 0.1, x0=x0, method="CVODE", dense_output=True)
