@@ -4,7 +4,7 @@
 trailing wheel by simulating onto it and correcting the last period by
 collocation (:func:`shimmylib.continuation.cycles`, with Floquet multipliers).
 :func:`confirm_by_simulation` integrates the full nonlinear model, started on
-one point of that orbit, for several periods with Radau and the exact
+one point of that orbit, for several periods with CVODE and the exact
 Jacobian, and measures the period (upward zero crossings of the yaw angle) and
 the amplitudes of the last period: an independent check of the collocation
 solution, since the integrator knows nothing about the boundary-value problem.
@@ -15,9 +15,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .. import continuation as cont
+from ..analysis.simulate import simulate
 from .chapter5 import free_response, shimmy_model
 
 __all__ = ["CycleCheck", "confirm_by_simulation", "cycle_from_simulation"]
@@ -61,7 +61,8 @@ def cycle_from_simulation(
         Row 0 of the branch is the corrected cycle at the given parameters.
     """
     model = shimmy_model(tyre, True, **values)
-    hist = free_response(model, psi0_deg, t_end, n_out=4000, rtol=rtol, atol=1e-2 * rtol)
+    hist = free_response(model, psi0_deg, t_end, n_out=4000, rtol=rtol, atol=1e-2 * rtol,
+                         method="CVODE")  # fmt: skip
     t, X = hist.period_orbit(1)
     e = model.params["e"]
     br = cont.cycles(model, (t, X), "e", (e - 1e-4, e + 1e-4), ntst=ntst, ncol=ncol,
@@ -114,14 +115,12 @@ def confirm_by_simulation(
         Number of periods to integrate.
     """
     T = float(orbit_t[-1] - orbit_t[0])
-    p = dict(model.params)
-    sol = solve_ivp(lambda t, x: model.f(x, p), (0.0, periods * T), orbit_x[0], method="Radau",
-                    jac=lambda t, x: model.jac(x, p), rtol=rtol, atol=atol,
-                    dense_output=True)  # fmt: skip
-    if sol.status != 0:
-        raise RuntimeError(f"simulation stopped at t = {sol.t[-1]:.4g} s: {sol.message}")
     t = np.linspace(0.0, periods * T, periods * 400 + 1)
-    x = sol.sol(t)
+    run = simulate(model, periods * T, x0=orbit_x[0], t_eval=t, rtol=rtol, atol=atol,
+                   blowup=np.inf, method="CVODE", check=False)  # fmt: skip
+    if not run.completed:
+        raise RuntimeError(f"simulation stopped at t = {run.t_reached:.4g} s: {run.message}")
+    x = run.x
     i_psi = model.states.index("psi")
     psi = x[i_psi]
     up = np.nonzero((psi[:-1] < 0) & (psi[1:] >= 0))[0]
