@@ -22,6 +22,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from .continuation._systems import ParamPoint
 from .continuation.ode import ODE
 from .parameters import (
     KIND_RULES,
@@ -262,16 +263,22 @@ class _Numeric:
         except (TypeError, ValueError):
             bad = next(n for n in self.param_names if not _is_number(p[n]))
             raise ParameterError(f"{bad} = {p[bad]!r} is not a number") from None
-        # every evaluation validates its parameters; continuation asks with the same few
-        # vectors (a Newton step's point and its +-h neighbours in each parameter)
-        # thousands of times, so the latest admitted vectors are not checked again
+        self.admit(P)
+        return P
+
+    def admit(self, P: np.ndarray) -> None:
+        """Validate ``P`` unless it is one of the latest vectors that passed.
+
+        Every evaluation validates its parameters; continuation asks with the same
+        few vectors (a Newton step's point and its +-h neighbours in each parameter)
+        thousands of times, so the latest admitted vectors are not checked again.
+        """
         key = P.tobytes()
         if key not in self._admitted:
             self.validate(P)
             self._admitted[key] = None
             if len(self._admitted) > _ADMITTED_KEPT:
                 del self._admitted[next(iter(self._admitted))]
-        return P
 
     def _kind_ok(self, P: np.ndarray) -> np.ndarray:
         """Per parameter (and column): finite and within the rule of its kind."""
@@ -447,6 +454,8 @@ class _GeneratedModel:
         ParameterError, StructureError
             A parameter missing or not physical.
         """
+        if type(p) is ParamPoint and p.owner is self:
+            return self._P(p).copy()
         return self._num.pvec(self.params if p is None else p)
 
     def admissible(self, P: np.ndarray) -> np.ndarray:
@@ -459,6 +468,11 @@ class _GeneratedModel:
         return self._num.admissible(P)
 
     def _P(self, p):
+        if type(p) is ParamPoint and p.owner is self:  # a continuation step's values
+            if not p.checked:
+                self._num.admit(p.vector)
+                p.checked = True
+            return p.vector
         if p is None or isinstance(p, Mapping):
             return self._num.pvec(self.params if p is None else p)
         P = p if isinstance(p, list) else np.asarray(p, dtype=float)

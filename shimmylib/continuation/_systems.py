@@ -11,6 +11,30 @@ from .ode import ODE, ContinuationError
 _H_DIR = 1e-6  # central differences of jac for the Newton matrices
 
 
+class ParamPoint(dict):
+    """The parameters of one continuation step by name, with the system's own vector of them.
+
+    A system that reads its parameters as a vector (the generated models:
+    ``param_vector``, ``param_names``) takes ``vector`` from here instead of
+    building it from the names at every evaluation; ``owner`` is that system and
+    ``checked`` whether it has validated the vector. Read-only, so that the names
+    and the vector cannot part: ``dict(p)`` is a plain copy to change.
+    """
+
+    __slots__ = ("vector", "owner", "checked")
+
+    def __init__(self, values: dict[str, float], vector: np.ndarray, owner: object) -> None:
+        super().__init__(values)
+        vector.setflags(write=False)
+        self.vector, self.owner, self.checked = vector, owner, False
+
+    def _read_only(self, *args, **kwargs):
+        raise TypeError("a ParamPoint is read-only; change a copy, dict(p)")
+
+    __setitem__ = __delitem__ = __ior__ = _read_only  # type: ignore[assignment]
+    update = pop = popitem = setdefault = clear = _read_only  # type: ignore[assignment]
+
+
 class Params:
     """Continuation parameters in scaled form p = p0 + scale * s.
 
@@ -43,12 +67,25 @@ class Params:
 
         # Scaled values of bounds and user points map back to the exact user values.
         self._exact: list[dict[float, float]] = [{0.0: float(v)} for v in self.p0]
+        # a system with a parameter vector gets it with the names (ParamPoint)
+        self._vector = None
+        order = getattr(sys, "param_names", None)
+        if callable(getattr(sys, "param_vector", None)) and order is not None:
+            order = list(order)
+            if all(n in order for n in self.names) and all(n in self.base for n in order):
+                P0 = np.array([self.base[n] for n in order], dtype=float)
+                self._vector = (P0, [order.index(n) for n in self.names])
 
     def values(self, s: np.ndarray) -> dict[str, float]:
         p = dict(self.base)
         for k, name in enumerate(self.names):
             p[name] = self.value(k, s[k])
-        return p
+        if self._vector is None:
+            return p
+        P0, index = self._vector
+        P = P0.copy()
+        P[index] = [p[n] for n in self.names]
+        return ParamPoint(p, P, self.sys)
 
     def scaled(self, k: int, value: float) -> float:
         sv = float((value - self.p0[k]) / self.scale[k])
@@ -208,7 +245,8 @@ class _LastJacobian:
 
     def f_jac_at(self, x: np.ndarray, p: Mapping) -> tuple[np.ndarray, np.ndarray]:
         """f and J at (x, p), from one evaluation where the system has one."""
-        key = (x.tobytes(), tuple(p.items()))
+        pk = p.vector.tobytes() if type(p) is ParamPoint else tuple(p.items())
+        key = (x.tobytes(), pk)
         if self._last is None or self._last[0] != key:
             f, J = self.sys.f_and_jac(x, p)
             f, J = np.array(f, dtype=float), np.array(J, dtype=float)

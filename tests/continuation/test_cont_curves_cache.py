@@ -53,3 +53,31 @@ def test_second_derivatives_in_one_batch_equal_the_name_by_name_route():
         ref = jac_pdir(m, x, p, nm)
         np.testing.assert_allclose(dJ[j], ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
         np.testing.assert_allclose(fp[j], m.jac_p(x, p, nm), rtol=1e-13, atol=1e-13)
+
+
+def test_a_step_of_a_generated_model_carries_its_parameter_vector():
+    import shimmylib as sl
+    from shimmylib.continuation._systems import ParamPoint, Params
+    from shimmylib.parameters import ParameterError
+
+    m = sl.trailing_wheel("m")
+    pm = Params(m, m.params, ["e", "F_z"], {"e": (-0.1, 0.7), "F_z": (2000.0, 6000.0)})
+    p = pm.values(np.array([0.125, -0.25]))
+    assert type(p) is ParamPoint and p.owner is m
+    # the vector is the one the names give, in the model's order
+    np.testing.assert_array_equal(p.vector, m.param_vector(dict(p)))
+    np.testing.assert_array_equal(m.f(np.full(3, 0.01), p), m.f(np.full(3, 0.01), dict(p)))
+    with pytest.raises(TypeError, match="read-only"):
+        p["e"] = 0.3
+    with pytest.raises(ValueError):
+        p.vector[0] = 1.0
+    # a step past the admissible values is refused as the dict would be
+    bad = pm.values(np.array([0.0, -1.5]))  # F_z = F_z0 - 1.5 * 4000 N < 0
+    assert bad["F_z"] < 0
+    with pytest.raises(ParameterError, match="F_z"):
+        m.f(np.zeros(3), bad)
+    # a system without a parameter vector gets a plain dict
+    from shimmylib.continuation import ODE
+
+    ode = ODE(lambda x, p: -p["a"] * x, params={"a": 1.0}, states=["x"])
+    assert type(Params(ode, {"a": 1.0}, ["a"], {"a": (0.0, 2.0)}).values(np.zeros(1))) is dict
