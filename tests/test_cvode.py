@@ -60,13 +60,49 @@ def test_a_run_that_blows_up_says_so():
     # model m with negative trail: straight running unstable, the yaw angle grows
     m = sl.trailing_wheel("m").replace(e=-0.05)
     t = np.linspace(0.0, 5.0, 501)
-    for kw in ({}, {"progress": lambda t, t1: None}):  # one call into SUNDIALS, or stepping
+    # one call into SUNDIALS, output by output, step by step
+    for kw in ({"t_eval": t}, {"t_eval": t, "progress": lambda t, t1: None}, {}):
         with pytest.raises(SimulationError, match="the run blew up: a state exceeded 0.5"):
-            sl.simulate(m, 5.0, x0=[0.01, 0.0, 0.0], t_eval=t, blowup=0.5, method="CVODE", **kw)
-        run = sl.simulate(m, 5.0, x0=[0.01, 0.0, 0.0], t_eval=t, blowup=0.5, method="CVODE",
+            sl.simulate(m, 5.0, x0=[0.01, 0.0, 0.0], blowup=0.5, method="CVODE", **kw)
+        run = sl.simulate(m, 5.0, x0=[0.01, 0.0, 0.0], blowup=0.5, method="CVODE",
                           check=False, **kw)  # fmt: skip
         assert not run.completed and run.t_reached < 5.0
-        assert np.max(np.abs(run.x[:, -1])) == pytest.approx(0.5, rel=1e-6)
+        if "t_eval" in kw:  # the output times only, as solve_ivp gives them
+            assert np.all(np.isin(run.t, t)) and run.t[-1] < run.t_reached
+            assert np.max(np.abs(run.x[:, -1])) < 0.5
+        else:  # every step, the last one on the stop
+            assert np.max(np.abs(run.x[:, -1])) == pytest.approx(0.5, rel=1e-6)
+
+
+class _GoesNan:
+    """A one-state model whose right-hand side turns nan at t = 0.5 s."""
+
+    states = ["x"]
+    params: dict = {}
+
+    def ivp_functions(self, p=None, u=None):
+        def fun(t, x):
+            return np.array([np.nan if t > 0.5 else -x[0]])
+
+        return fun, lambda t, x: np.array([[-1.0]])
+
+    def outputs(self, x, p):
+        return {}
+
+
+@pytest.mark.timeout(120)
+def test_a_run_that_stalls_on_nan_ends_and_says_so():
+    t = np.linspace(0.0, 1.0, 11)
+    for kw in ({}, {"t_eval": [0.0, 1.0]}, {"t_eval": t}, {"t_eval": t, "time_limit": 60}):
+        run = sl.simulate(_GoesNan(), 1.0, x0=[1.0], method="CVODE", check=False, **kw)
+        assert not run.completed and 0.4 < run.t_reached <= 1.0
+        assert "failed" in run.message or "non-finite" in run.message, run.message
+        assert np.all(np.isfinite(run.x)) and np.all(run.t <= 0.5 + 1e-9)
+
+
+def test_t_eval_outside_the_span_is_refused(mct):
+    with pytest.raises(ValueError, match="t_eval must hold times within t_span"):
+        sl.simulate(mct, 0.1, x0=_x0(mct, 5.6), t_eval=[0.0, 0.2], method="CVODE")
 
 
 def test_progress_and_the_wall_time_limit(mct):

@@ -31,6 +31,11 @@ class ParamPoint(dict):
     def _read_only(self, *args, **kwargs):
         raise TypeError("a ParamPoint is read-only; change a copy, dict(p)")
 
+    def __reduce__(self):
+        # pickled and copied as the plain dict of its values (the vector is the
+        # system's business, and the system may not pickle)
+        return (dict, (dict(self),))
+
     __setitem__ = __delitem__ = __ior__ = _read_only  # type: ignore[assignment]
     update = pop = popitem = setdefault = clear = _read_only  # type: ignore[assignment]
 

@@ -294,7 +294,8 @@ class CompiledFunction:
         """``g(x)``: this function at one state of ``n`` entries, parameters fixed to ``P``.
 
         One buffer with ``P`` in place serves every call (an integrator calls the
-        right-hand side some 10^5 times a run); the outputs are fresh copies.
+        right-hand side some 10^5 times a run); the outputs are fresh copies. Not
+        re-entrant: one integrator (thread) per function made here.
         """
         P = np.array(P, dtype=float).reshape(-1)
         if n < self._need_x or P.shape[0] < self._need_p:
@@ -324,7 +325,8 @@ class CompiledFunction:
         ``y`` holds ``runs`` states of ``n`` entries one after the other (a batch of
         runs integrated as one system), and so does ``out``. No fallback: a state
         where the code gives nan or inf passes it on to the integrator, which then
-        reports the failed step.
+        reduces its step or reports the failed one. Not re-entrant, like
+        :meth:`at_parameters`.
         """
         P = np.array(P, dtype=float).reshape(-1)
         if n < self._need_x or P.shape[0] < self._need_p:

@@ -71,6 +71,13 @@ def test_a_step_of_a_generated_model_carries_its_parameter_vector():
         p["e"] = 0.3
     with pytest.raises(ValueError):
         p.vector[0] = 1.0
+    # copied and pickled as the plain dict of its values
+    import copy
+    import pickle
+
+    for q in (copy.copy(p), copy.deepcopy(p), pickle.loads(pickle.dumps(dict(p)))):
+        assert type(q) is dict and q == dict(p)
+    assert type(pickle.loads(pickle.dumps(p))) is dict
     # a step past the admissible values is refused as the dict would be
     bad = pm.values(np.array([0.0, -1.5]))  # F_z = F_z0 - 1.5 * 4000 N < 0
     assert bad["F_z"] < 0
