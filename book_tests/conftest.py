@@ -33,23 +33,23 @@ def html_dir(request) -> Path:
 
 
 # The slowest pages first, so that neither of the two workers is left with a long
-# one at the end (measured in the suite, two at a time, cold, 2026-12-17 with the C
-# route of the generated code; the rest follow in name order).
+# one at the end (measured in the suite, two at a time, cold, 2026-12-18, with the
+# composed C model code and CVODE; the rest follow in name order).
 SLOWEST = (
     "ch6/energy",
-    "ch5/turn-slip",
-    "ch6/limit-cycle",
-    "ch6/stability",
-    "ch5/hopf-and-pitchfork",
-    "ch5/turn-slip-lateral",
-    "ch5/contact-patch",
-    "gear/your-own-gear",
-    "beyond/tolerance-atlas",
     "ch5/bistability",
+    "ch6/limit-cycle",
+    "ch5/hopf-and-pitchfork",
+    "ch6/stability",
+    "ch5/turn-slip",
+    "gear/your-own-gear",
+    "ch5/turn-slip-lateral",
+    "ch6/beyond-one-frequency",
+    "ch5/contact-patch",
     "appendices/numerical-bifurcation",
     "ch2/stability",
     "ch4/nonlinear-models",
-    "ch6/beyond-one-frequency",
+    "beyond/tolerance-atlas",
 )
 
 

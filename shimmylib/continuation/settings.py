@@ -103,7 +103,10 @@ class ContinuationSettings:
     chord : bool
         Correct with Newton-chord iterations reusing the factorisation of the
         previous point before falling back to full Newton (fewer LU decompositions
-        for the same converged points).
+        for the same converged points). Pays where an LU costs much more than a
+        residual: on by default for cycles (the collocation system), off for
+        equilibria and for Hopf and fold curves (small dense systems, where full
+        Newton takes fewer and longer steps).
     ntst : int
         Cycles: number of mesh intervals of the collocation, 2 to 10000.
     ncol : int
@@ -329,13 +332,16 @@ def _suggest(names: list[str], valid: list[str] | tuple[str, ...]) -> str:
 
 
 # ---------------------------------------------------------------- per-problem defaults
-#: Defaults of :func:`~shimmylib.continuation.equilibria` (the class defaults).
-EQUILIBRIA = ContinuationSettings()
+#: Defaults of :func:`~shimmylib.continuation.equilibria`: the class defaults, full
+#: Newton (a small dense LU costs about a residual; model m: 31.4 -> 29.2 ms a branch).
+EQUILIBRIA = ContinuationSettings(chord=False)
 #: Defaults of :func:`~shimmylib.continuation.cycles`.
 CYCLES = ContinuationSettings(ds_max=0.2, max_points=300)
 #: Defaults of :func:`~shimmylib.continuation.hopf_curve` and
-#: :func:`~shimmylib.continuation.fold_curve`.
-CURVES = ContinuationSettings(max_points=500)
+#: :func:`~shimmylib.continuation.fold_curve`: full Newton, with its quadratic
+#: convergence the step control takes longer steps (model m's Hopf curve: 37 points in
+#: 94 ms with chord steps, 31 points in 80 ms without).
+CURVES = ContinuationSettings(max_points=500, chord=False)
 #: Defaults of :func:`~shimmylib.continuation.cycle_fold_curve`: each residual of the
 #: LPC system needs an LU of its own, so chord steps do not pay.
 CYCLE_FOLD_CURVE = CURVES.replace(max_newton=12, chord=False)

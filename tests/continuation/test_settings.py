@@ -64,9 +64,9 @@ def test_defaults_are_the_former_numbers():
     for name, values in expected.items():
         s = getattr(cont, name)
         assert isinstance(s, cont.ContinuationSettings)
-        chord = name != "CYCLE_FOLD_CURVE"
+        chord = name == "CYCLES"  # chord steps pay on the large collocation systems only
         assert dataclasses.asdict(s) == {**values, **rest, "chord": chord}, name
-    assert cont.ContinuationSettings() == cont.EQUILIBRIA
+    assert cont.ContinuationSettings().replace(chord=False) == cont.EQUILIBRIA
     assert cont.ContinuationSettings is ContinuationSettings
 
 
