@@ -79,7 +79,7 @@ def test_fig512_simulated_amplitude_matches_continuation():
     assert bool(tab["stable"].iloc[-1])
     amp_cont = tab["psi_deg"].iloc[-1]
     # start 20 % below the cycle's amplitude: the run must grow back onto it
-    run = sb.free_response(model, 0.8 * amp_cont, 4.0)
+    run = sb.free_response(model, 0.8 * amp_cont, 4.0, method="CVODE")
     tail = run.t > 3.5
     amp_sim = np.degrees(np.abs(run["psi"][tail]).max())
     assert amp_sim == pytest.approx(amp_cont, rel=2e-3)
