@@ -133,3 +133,22 @@ def test_what_cvode_does_not_take_is_refused(mct):
         sl.simulate(mct, 0.1, x0=x0, method="CVODE", events={"up": lambda t, x: x[0]})
     with pytest.raises(ValueError, match="method='CVODE' has no dense output"):
         sl.simulate(mct, 0.1, x0=x0, method="CVODE", dense_output=True)
+
+
+def test_a_tyre_driven_by_a_wheel_motion_agrees_with_radau():
+    # the input u(t) reaches CVODE's right-hand side at the integrator's own times
+    tyre = sl.tyre_only("mct")
+    w = 2 * np.pi * 5.0
+
+    def u(t):
+        y, a = 0.01 * np.sin(w * t), 0.02 * np.sin(w * t)
+        dy, da = 0.01 * w * np.cos(w * t), 0.02 * w * np.cos(w * t)
+        return np.array([y, dy, -w * w * y, a, da, -w * w * a])
+
+    t = np.linspace(0.0, 0.05, 51)
+    x0 = np.zeros(len(tyre.states))
+    ref = sl.simulate(tyre, 0.05, x0=x0, u=u, t_eval=t, rtol=1e-7, atol=1e-9)
+    run = sl.simulate(tyre, 0.05, x0=x0, u=u, t_eval=t, rtol=1e-9, atol=1e-11, method="CVODE")
+    assert run.completed and set(run.outputs) == set(ref.outputs)
+    scale = np.abs(ref.x).max(axis=1, keepdims=True)
+    assert np.max(np.abs(run.x - ref.x) / scale) < 1e-5  # measured 6.9e-7
