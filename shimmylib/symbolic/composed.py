@@ -18,10 +18,12 @@ Per point it evaluates the parts in place, then
     F_x = F_x|T + F_T T_x,        F_p = F_p|T + F_T T_p
     q'' = M^-1 F_q,               J_q'' = M^-1 (F_q,x - (dM/dx) q'')
 
-with ``M`` factored once by Gaussian elimination with partial pivoting (the
-LAPACK routine numpy calls; sums may be taken in another order than numpy's, so
-the results agree to rounding, not bit for bit). A singular ``M`` gives inf or
-nan; the caller then takes the numpy route, which reports it as before.
+with ``M`` factored once by LU with partial pivoting, the method of the LAPACK
+routine numpy calls. Sums may be taken in another order than numpy's, so the
+results agree to rounding, not bit for bit (``tests/test_composed.py``: 1e-15
+relative for every model). A singular ``M`` gives inf or nan; the caller then
+takes the numpy route, which reports it as before. The buffers live on the C
+stack (about 67 KB a point for mctr with lateral flexibility).
 """
 
 from __future__ import annotations
