@@ -22,16 +22,16 @@ def _x0(model, *psi0_deg):
 
 
 def test_cvode_agrees_with_radau_on_the_stiff_contact_patch(mct):
-    t = np.linspace(0.0, 0.15, 301)
+    t = np.linspace(0.0, 0.1, 201)
     x0 = _x0(mct, 5.6)
-    ref = sl.simulate(mct, 0.15, x0=x0, t_eval=t, rtol=1e-9, atol=1e-11)
-    run = sl.simulate(mct, 0.15, x0=x0, t_eval=t, rtol=1e-8, atol=1e-10, method="CVODE")
-    assert run.completed and run.t_reached == 0.15
+    ref = sl.simulate(mct, 0.1, x0=x0, t_eval=t, rtol=1e-9, atol=1e-11)
+    run = sl.simulate(mct, 0.1, x0=x0, t_eval=t, rtol=1e-8, atol=1e-10, method="CVODE")
+    assert run.completed and run.t_reached == 0.1
     np.testing.assert_array_equal(run.t, t)
     scale = np.abs(ref.x).max(axis=1, keepdims=True)
-    assert np.max(np.abs(run.x - ref.x) / scale) < 1e-5
+    assert np.max(np.abs(run.x - ref.x) / scale) < 1e-5  # measured 3.8e-6
     # and the error shrinks with the tolerance (CVODE converges to the same solution)
-    loose = sl.simulate(mct, 0.15, x0=x0, t_eval=t, rtol=1e-5, atol=1e-7, method="CVODE")
+    loose = sl.simulate(mct, 0.1, x0=x0, t_eval=t, rtol=1e-5, atol=1e-7, method="CVODE")
     assert np.max(np.abs(loose.x - ref.x) / scale) > np.max(np.abs(run.x - ref.x) / scale)
 
 

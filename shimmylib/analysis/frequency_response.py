@@ -166,8 +166,9 @@ def response_by_simulation(
     periods_settle: int = 20,
     periods_fit: int = 4,
     samples: int = 64,
-    rtol: float = 1e-8,
+    rtol: float = 1e-10,
     atol: float = 1e-6,
+    method: str = "CVODE",
 ) -> tuple[complex, complex]:
     """First harmonic of the axle loads from a time simulation (the independent check).
 
@@ -176,6 +177,10 @@ def response_by_simulation(
     Fourier coefficient of ``Fy`` and ``Mz`` over ``periods_fit`` further
     periods is divided by the amplitude. For a small amplitude it tends to
     :func:`frequency_response`.
+
+    The integrator is :func:`shimmylib.simulate`'s ``method``: CVODE by default,
+    at ``rtol`` 1e-10, as accurate here as Radau at 1e-8 and 2.4x quicker
+    (mct yaw and mctr lateral at 30 Hz: 1.0 and 1.1 s against 2.8 and 2.3 s).
 
     Returns
     -------
@@ -204,6 +209,7 @@ def response_by_simulation(
         rtol=rtol,
         atol=atol * amplitude,
         max_step=T / 16,
+        method=method,
     )
     U = np.stack([u(t) for t in res.t], axis=1)
     Fy, Mz = tyre.forces(res.x, U, p)
