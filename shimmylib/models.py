@@ -209,6 +209,11 @@ class _Numeric:
         if missing:
             raise ParameterError(f"parameters missing for model {mod.NAME}: {', '.join(missing)}")
         self._index = {n: i for i, n in enumerate(self.param_names)}
+        self._rims = [
+            (names, expr, why)
+            for names, expr, why in _RIM_CHECKS
+            if all(n in self._index for n in names) and (mod.TYRE == "mctr" or len(names) == 2)
+        ]
         # the latest vectors that passed validate (as bytes), oldest first
         self._admitted: dict[bytes, None] = {}
         self.nq, self.nz, self.ns = mod.NQ, mod.NZ, mod.NS
@@ -310,15 +315,6 @@ class _Numeric:
 
     def _rim_checks(self):
         """The derived rim masses and inertia this model has: (names, expression, reason)."""
-        kept = self.__dict__.get("_rims")
-        if kept is not None:
-            return kept
-        ix = self._index
-        self._rims = [
-            (names, expr, why)
-            for names, expr, why in _RIM_CHECKS
-            if all(n in ix for n in names) and (self._mod.TYRE == "mctr" or len(names) == 2)
-        ]
         return self._rims
 
     def validate(self, P: np.ndarray) -> None:
@@ -660,19 +656,12 @@ class TrailingWheel(_GeneratedModel, ODE):
         """df/dp for every parameter at once: (n, n_params), columns as :attr:`param_names`."""
         return self._jacs(self._X(x), self._P(p))[1]
 
-    #: ivp_functions takes ``runs`` (see :func:`shimmylib.simulate` with a batch of states)
-    ivp_runs = True
-
-    def ivp_functions(self, p=None, u=None, runs: int = 1):
+    def ivp_functions(self, p=None, u=None):
         """``(fun(t, x), jac(t, x))`` for :func:`scipy.integrate.solve_ivp`, parameters fixed.
 
-        With ``runs`` > 1, ``x`` holds that many states one after the other, integrated
-        as one system with a block-diagonal Jacobian. ``fun.into(t, x, out)``, where the
-        model is compiled, writes f into ``out`` in place (for CVODE).
+        ``fun.into`` is :meth:`ivp_into` (None without compiled code).
         """
         P = self._P(p)
-        if runs > 1:
-            return self._ivp_runs(P, int(runs))
         if self._c_f is None or self._c_jac[False] is None:
             return (lambda t, x: self._rhs(x, P)), (lambda t, x: self._jacs(x, P, need_p=False)[0])
         # the composed C functions on one buffer with P in place: most of a run's time is
@@ -688,23 +677,19 @@ class TrailingWheel(_GeneratedModel, ODE):
             J = jac_at(x)[1]
             return J if np.isfinite(J).all() else self._jacs(np.asarray(x), P, False)[0]
 
-        fun.into = self._c_f.into_at_parameters(P, n)  # in place, for CVODE (.analysis.cvode)
+        fun.into = self.ivp_into(P)
         return fun, jac
 
-    def _ivp_runs(self, P: np.ndarray, k: int):
-        n = len(self.states)
+    def ivp_into(self, p=None, runs: int = 1):
+        """``g(t, y, out)``: f written into ``out`` in place, parameters fixed, for an
+        integrator in C (CVODE, :mod:`shimmylib.analysis.cvode`); None without compiled code.
 
-        def fun(t, y):
-            return self.f_batch(y.reshape(n, k, order="F"), P).ravel(order="F")
-
-        def jac(t, y):
-            from scipy.linalg import block_diag
-
-            return block_diag(*self.jac_batch(y.reshape(n, k, order="F"), P))
-
-        if self._c_f is not None:
-            fun.into = self._c_f.into_at_parameters(P, n, k)
-        return fun, jac
+        ``y`` and ``out`` hold ``runs`` states one after the other (a batch of runs
+        integrated as one system).
+        """
+        if self._c_f is None:
+            return None
+        return self._c_f.into_at_parameters(self._P(p), len(self.states), runs)
 
     # -- structure and outputs ------------------------------------------------------
     def structure(self, p=None) -> dict[str, np.ndarray]:

@@ -48,12 +48,13 @@ def test_a_batch_is_its_runs_one_by_one(mct):
 
 @pytest.mark.parametrize("runs", [1, 3])
 def test_the_in_place_right_hand_side_is_f(mct, runs):
-    fun, _ = mct.ivp_functions(runs=runs)
+    n = len(mct.states)
     rng = np.random.default_rng(2)
-    y = 0.05 * rng.standard_normal(len(mct.states) * runs)
+    y = 0.05 * rng.standard_normal(n * runs)
     out = np.empty_like(y)
-    fun.into(0.0, y, out)
-    np.testing.assert_allclose(out, fun(0.0, y), rtol=1e-13, atol=1e-13 * np.abs(out).max())
+    mct.ivp_into(runs=runs)(0.0, y, out)
+    f = mct.f_batch(y.reshape(n, runs, order="F")).ravel(order="F")
+    np.testing.assert_allclose(out, f, rtol=1e-13, atol=1e-13 * np.abs(out).max())
 
 
 def test_a_run_that_blows_up_says_so():

@@ -263,15 +263,6 @@ class _Outcome:
 def _solve(fun, jac, x0, t_span, method, t_eval, events, rtol, atol, max_step, blowup,
            dense_output, watch, time_limit, progress=None) -> _Outcome:  # fmt: skip
     """solve_ivp with the named events, the blow-up stop and the watch; what happened, in words."""
-    names: list[str] = []
-    ev_list = []
-    for name, spec in (events or {}).items():
-        fn, terminal, direction = (spec, False, 0.0) if callable(spec) else spec
-        names.append(name)
-        ev_list.append(_event(fn, name, terminal, direction))
-    ev_list.append(_event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0))
-    if watch is not None:
-        ev_list.append(watch)
     if method == "CVODE":
         if events:
             raise ValueError(
@@ -282,6 +273,15 @@ def _solve(fun, jac, x0, t_span, method, t_eval, events, rtol, atol, max_step, b
             raise ValueError("method='CVODE' has no dense output; give t_eval instead")
         return _solve_cvode(fun, jac, x0, t_span, t_eval, rtol, atol, max_step, blowup,
                             progress, time_limit)  # fmt: skip
+    names: list[str] = []
+    ev_list = []
+    for name, spec in (events or {}).items():
+        fn, terminal, direction = (spec, False, 0.0) if callable(spec) else spec
+        names.append(name)
+        ev_list.append(_event(fn, name, terminal, direction))
+    ev_list.append(_event(lambda t, x: blowup - np.max(np.abs(x)), "blow-up", True, -1.0))
+    if watch is not None:
+        ev_list.append(watch)
     kwargs = {"jac": jac} if method in STIFF_METHODS else {}
     with np.errstate(all="ignore"):
         sol = solve_ivp(
@@ -397,8 +397,6 @@ def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_s
 
     if k == 1:  # one run: the single-state functions (Python floats, see symbolic.pointwise)
         rhs, jac = model.ivp_functions(p)
-    elif getattr(model, "ivp_runs", False):  # the model stacks the runs itself
-        rhs, jac = model.ivp_functions(p, runs=k)
     else:
         P = model.param_vector(p)  # checked once, not at every step
 
@@ -407,6 +405,9 @@ def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_s
 
         def jac(t, y):
             return block_diag(*model.jac_batch(y.reshape(n, k, order="F"), P))
+
+        if callable(getattr(model, "ivp_into", None)):  # the model's in-place f (CVODE)
+            rhs.into = model.ivp_into(P, runs=k)
 
     cvode = method == "CVODE"  # no dense output: the output times themselves
     out = _solve(rhs, jac, X0.ravel(order="F"), t_span, method, t_eval if cvode else None, None,

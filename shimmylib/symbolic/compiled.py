@@ -290,6 +290,20 @@ class CompiledFunction:
             return tuple([buf[ooff + a : ooff + b].reshape(d) for a, b, d in self._single])
         return self._general(X, P)
 
+    def _fixed(self, P: np.ndarray, n: int, m: int = 1):
+        """One buffer for ``m`` states of ``n`` entries with ``P`` in place: the buffer,
+        where the parameters and the outputs begin, and its address for C."""
+        P = np.array(P, dtype=float).reshape(-1)
+        if n < self._need_x or P.shape[0] < self._need_p:
+            raise ValueError(
+                f"{self.__name__} reads {self._need_x} states and {self._need_p} parameters; "
+                f"got {n} and {P.shape[0]}"
+            )
+        poff, ooff = n * m, n * m + P.shape[0]
+        buf = np.zeros(ooff + self._size * m)
+        buf[poff:ooff] = P
+        return buf, poff, ooff, _BYREF(_FROM_BUFFER(buf))
+
     def at_parameters(self, P: np.ndarray, n: int) -> Callable[[np.ndarray], tuple]:
         """``g(x)``: this function at one state of ``n`` entries, parameters fixed to ``P``.
 
@@ -297,21 +311,11 @@ class CompiledFunction:
         right-hand side some 10^5 times a run); the outputs are fresh copies. Not
         re-entrant: one integrator (thread) per function made here.
         """
-        P = np.array(P, dtype=float).reshape(-1)
-        if n < self._need_x or P.shape[0] < self._need_p:
-            raise ValueError(
-                f"{self.__name__} reads {self._need_x} states and {self._need_p} parameters; "
-                f"got {n} and {P.shape[0]}"
-            )
-        poff, ooff = n, n + P.shape[0]
-        buf = np.zeros(ooff + self._size)
-        buf[poff:ooff] = P
-        out = buf[ooff:]
-        ref, c = _BYREF(_FROM_BUFFER(buf)), self._c
-        spans = [(a, b, d) for a, b, d in self._single]
+        buf, poff, ooff, ref = self._fixed(P, n)
+        x_in, out, c, spans = buf[:poff], buf[ooff:], self._c, self._single
 
         def g(x: np.ndarray) -> tuple:
-            buf[:poff] = x
+            x_in[:] = x
             out[:] = 0.0  # the generated parts write only their nonzero entries
             c(ref, 1, 0, poff, 1, 0, ooff, 1)
             return tuple([out[a:b].reshape(d).copy() for a, b, d in spans])
@@ -328,21 +332,12 @@ class CompiledFunction:
         reduces its step or reports the failed one. Not re-entrant, like
         :meth:`at_parameters`.
         """
-        P = np.array(P, dtype=float).reshape(-1)
-        if n < self._need_x or P.shape[0] < self._need_p:
-            raise ValueError(
-                f"{self.__name__} reads {self._need_x} states and {self._need_p} parameters; "
-                f"got {n} and {P.shape[0]}"
-            )
         m = int(runs)
-        poff, ooff = n * m, n * m + P.shape[0]
-        buf = np.zeros(ooff + self._size * m)
-        buf[poff:ooff] = P
+        buf, poff, ooff, ref = self._fixed(P, n, m)
         a, b, _ = self._single[0]
-        x_in, rest = buf[:poff], buf[ooff:]
+        x_in, rest, c = buf[:poff], buf[ooff:], self._c
         # the output is (entries, runs) in the buffer; out wants run after run
         first = buf[ooff + a * m : ooff + b * m].reshape(b - a, m).T
-        ref, c = _BYREF(_FROM_BUFFER(buf)), self._c
 
         def g(t: float, y: np.ndarray, out: np.ndarray) -> None:
             x_in[:] = y
