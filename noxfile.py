@@ -11,7 +11,9 @@ matches, executing them itself otherwise.
 
 from __future__ import annotations
 
+import atexit
 import shutil
+import subprocess
 from pathlib import Path
 
 import nox
@@ -19,6 +21,10 @@ import nox
 ROOT = Path(__file__).parent
 PINS = ("-c", "environment/requirements.txt")
 HTML = ROOT / "build" / "book" / "_build" / "html"
+NPM_CI = ("npm", "ci", "--no-audit", "--no-fund", "--ignore-scripts")
+NPM_LOG = ROOT / "build" / "npm-ci.log"
+# `npm ci` started by the notebooks session, for the book session (see _npm_ci_start)
+_npm: subprocess.Popen | None = None
 
 nox.options.default_venv_backend = "uv|virtualenv"
 nox.options.sessions = ["lint", "tests", "notebooks", "book"]
@@ -47,7 +53,7 @@ def lint(session: nox.Session) -> None:
 
 @nox.session(python="3.11")
 def tests(session: nox.Session) -> None:
-    """The library's test suite (pytest, on both cores)."""
+    """The library's test suite (pytest, three workers on the two cores)."""
     _start(session)
     session.install(*PINS, ".[test,notebooks]")
     # the installed wheel (not the checkout) carries its data files
@@ -56,7 +62,9 @@ def tests(session: nox.Session) -> None:
     # the model code, once on both cores, before the tests that build models run
     # (cold: about 30 s; two workers would otherwise generate the same model side by side)
     session.run("python", "-m", "booktools.warm")
-    session.run("pytest", "-n", "2", "--durations=15", "-o", "faulthandler_timeout=30",
+    # three workers on the two cores: some tests wait on kernels and subprocesses (about
+    # 20 s of the run), and a third worker keeps both cores busy meanwhile (89.6 -> 80.1 s)
+    session.run("pytest", "-n", "3", "--durations=15", "-o", "faulthandler_timeout=30",
                 *(session.posargs or ["tests"]))  # fmt: skip
 
 
@@ -76,11 +84,44 @@ def _execute_notebooks(session: nox.Session) -> None:
     session.run("python", "-m", "booktools.stage", "stamp")
 
 
+def _npm_ci_start() -> None:
+    """Start the book's ``npm ci`` in the background.
+
+    It waits on the registry for about 11 s with both cores idle; started while the
+    notebooks execute, it is done when the book session needs its files.  Its output
+    goes to build/npm-ci.log; the book session waits for it and checks how it ended.
+    Staging never reads node_modules, so the two do not meet.
+    """
+    global _npm
+    if _npm is not None or shutil.which("npm") is None:
+        return
+    NPM_LOG.parent.mkdir(parents=True, exist_ok=True)
+    with NPM_LOG.open("wb") as log:
+        _npm = subprocess.Popen(
+            NPM_CI, cwd=ROOT / "book", stdin=subprocess.DEVNULL, stdout=log, stderr=log
+        )
+    atexit.register(_npm.wait)  # never left running when nox ends early
+
+
+def _npm_ci(session: nox.Session) -> None:
+    """The book's JavaScript packages: from the background run if one was started."""
+    if _npm is None:
+        with session.chdir(ROOT / "book"):
+            session.run(*NPM_CI, external=True)
+        return
+    rc = _npm.wait()
+    log = NPM_LOG.read_text(encoding="utf-8", errors="replace")
+    session.log(f"npm ci (started by the notebooks session) ended with code {rc}")
+    if rc:
+        session.error(f"npm ci failed; its output:\n{log}")
+
+
 @nox.session(python="3.11")
 def notebooks(session: nox.Session) -> None:
     """Execute every notebook of the book as a test; any cell error fails."""
     _start(session)
     session.install(*PINS, ".[test,book]")
+    _npm_ci_start()
     _execute_notebooks(session)
 
 
@@ -91,8 +132,7 @@ def book(session: nox.Session) -> None:
     session.install(*PINS, ".[test,book,browser]")
     if shutil.which("npm") is None:
         session.error("npm is needed to fetch MathJax, require.js and the widget manager")
-    with session.chdir(ROOT / "book"):
-        session.run("npm", "ci", "--no-audit", "--no-fund", "--ignore-scripts", external=True)
+    _npm_ci(session)
     if not _is_fresh():
         session.log("executing the notebooks (no up-to-date executed copies)")
         _execute_notebooks(session)

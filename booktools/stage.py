@@ -9,6 +9,7 @@ the book build reuses them only when nothing has changed since.
 from __future__ import annotations
 
 import hashlib
+import os
 import shutil
 from pathlib import Path
 
@@ -29,9 +30,13 @@ VENDOR = {
 
 
 def _files(folder: Path):
-    for f in sorted(folder.rglob("*")):
-        if f.is_file() and not (_SKIP & set(f.relative_to(folder).parts)):
-            yield f
+    """The files below ``folder``, sorted, without descending into _SKIP folders
+    (node_modules holds thousands of files, and ``npm ci`` may be rewriting it)."""
+    found = []
+    for top, dirs, files in os.walk(folder):
+        dirs[:] = [d for d in dirs if d not in _SKIP]
+        found += [Path(top, f) for f in files]
+    yield from sorted(found)
 
 
 def source_hash() -> str:

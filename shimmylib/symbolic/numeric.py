@@ -159,7 +159,9 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
     ssyms = [sp.Symbol(f"S_{i}", real=True) for i in range(S.rows)]
     Fy, Mz = mf_symbolic(model.mf_variant, ssyms, zeta7)
     src.append(_dense("mf_val", ssyms, params, {"T": [Fy, Mz]}, "(Fyc, Mzc) of S", "m"))
-    prog, (vals, gFy, gMz) = reverse_gradient([Fy, Mz], ssyms + params, prefix="mg")
+    prog, (vals, gFy, gMz) = reverse_gradient(
+        [Fy, Mz], ssyms + params, prefix="mg", values_prefix="mv"
+    )
     ncol = len(ssyms) + len(params)
     prog.outputs = {
         "T": ((2,), {(0,): vals[0], (1,): vals[1]}),
@@ -173,7 +175,9 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
     }
     src.append(render_function("mf_grad", ssyms, params, prog, doc="T and dT/d(S, P)"))
 
-    prog, (vals, gFy, gMz) = reverse_gradient([Fy, Mz], ssyms + [param("F_z")], prefix="ms")
+    prog, (vals, gFy, gMz) = reverse_gradient(
+        [Fy, Mz], ssyms + [param("F_z")], prefix="ms", values_prefix="mv"
+    )
     prog.outputs = {
         "T": ((2,), {(0,): vals[0], (1,): vals[1]}),
         "G": (
@@ -194,7 +198,9 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
     )
     nX, nP = len(X), len(params)
     Mflat = [M[i, j] for i in range(nq) for j in range(nq)]
-    prog, (vals, *grads) = reverse_gradient(list(F) + Mflat, XT + params, prefix="dj")
+    prog, (vals, *grads) = reverse_gradient(
+        list(F) + Mflat, XT + params, prefix="dj", values_prefix="dv"
+    )
     nF = F.rows
     out: dict = {
         "M": ((nq, nq), {}),
@@ -233,7 +239,7 @@ def build_source(model: SymbolicModel, zeta7: str) -> str:
     )
     # the same without parameter derivatives (Newton on the states needs only
     # these; the parameter part is most of the adjoint sweep's outputs)
-    prog, (vals, *grads) = reverse_gradient(list(F) + Mflat, XT, prefix="dx")
+    prog, (vals, *grads) = reverse_gradient(list(F) + Mflat, XT, prefix="dx", values_prefix="dv")
     out = {"M": ((nq, nq), {}), "F": ((nF,), {}), "M_X": ((nq * nq, nX), {}),
            "F_XT": ((nF, len(XT)), {})}  # fmt: skip
     for k in range(nF):

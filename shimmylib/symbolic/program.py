@@ -109,14 +109,26 @@ def dense_program(arrays: Mapping[str, sp.Matrix | Sequence], prefix: str = "c")
     return prog
 
 
+# The forward graphs and local derivatives of earlier calls in this process: a model's
+# value-and-gradient functions come in pairs over one graph (with and without the
+# parameter columns), which then share the cse and the diffs (mctr tyre: 4.7 -> 4.1 s).
+_GRAPHS: dict[tuple, tuple[list, list]] = {}
+_DIFFS: dict[tuple[sp.Expr, sp.Symbol], sp.Expr] = {}
+
+
 def reverse_gradient(
-    exprs: Sequence[sp.Expr], wrt: Sequence[sp.Symbol], prefix: str = "g"
+    exprs: Sequence[sp.Expr],
+    wrt: Sequence[sp.Symbol],
+    prefix: str = "g",
+    values_prefix: str | None = None,
 ) -> tuple[Program, list[list[sp.Expr]]]:
     """Values and exact gradients of ``exprs`` with respect to ``wrt``.
 
     The expressions are first reduced to their common-subexpression graph;
     each gradient is then accumulated backwards through the graph (reverse
-    mode), one small ``diff`` per edge.
+    mode), one small ``diff`` per edge.  The graph's intermediates are named
+    ``values_prefix`` (default ``prefix + "v"``): calls over the same expressions
+    with the same ``values_prefix`` reuse the graph and its derivatives.
 
     Returns
     -------
@@ -125,9 +137,13 @@ def reverse_gradient(
     (values, grads) : the value expressions (``len(exprs)``) and a nested list
         ``grads[k][j] = d exprs[k] / d wrt[j]`` in terms of the assignments.
     """
-    reps, reds = sp.cse(
-        list(exprs), symbols=sp.numbered_symbols(f"_{prefix}v", real=True), order="none"
-    )
+    vp = values_prefix or f"{prefix}v"
+    key = (tuple(exprs), vp)
+    if key not in _GRAPHS:
+        _GRAPHS[key] = sp.cse(
+            list(exprs), symbols=sp.numbered_symbols(f"_{vp}", real=True), order="none"
+        )
+    reps, reds = _GRAPHS[key]
     rep_syms = [s for s, _ in reps]
     rep_set = set(rep_syms)
     wrt = list(wrt)
@@ -205,12 +221,16 @@ def _before_first_use(
 
 
 def _safe_diff(e: sp.Expr, s: sp.Symbol) -> sp.Expr:
+    if (e, s) in _DIFFS:
+        return _DIFFS[e, s]
     d = sp.diff(e, s)
     # 1/sqrt(u) from d sqrt(u): 0 where u = 0 (see RSqrt0)
-    return d.replace(
+    d = d.replace(
         lambda x: isinstance(x, sp.Pow) and x.exp == sp.Rational(-1, 2) and not x.base.is_positive,
         lambda x: RSqrt0(x.base),
     )
+    _DIFFS[e, s] = d
+    return d
 
 
 def render_function(
