@@ -75,12 +75,13 @@ def _execute_notebooks(session: nox.Session) -> None:
     session.run("python", "-m", "booktools.stage", "stage")
     session.run("python", "-m", "booktools.warm")  # model code, before any cell's timeout runs
     # every page but the scorecard, which derives from the checks the pages record
-    # (build/book-src/_checks/), so it runs after them; then the tests of the checks
+    # (build/book-src/_checks/), so it runs after them, then the test of its count;
+    # with the pages, on whichever worker is free, the test that a perturbed
+    # parameter fails its page
     pytest = ("pytest", "-p", "no:cacheprovider")
     session.run(*pytest, "-n", "2", "-rP", "book_tests/test_notebooks.py", "--deselect", SCORECARD,
-                "--durations=0")  # fmt: skip
-    session.run(*pytest, SCORECARD)
-    session.run(*pytest, "-n", "2", "book_tests/test_checks.py")
+                "book_tests/test_checks_bite.py", "--durations=0")  # fmt: skip
+    session.run(*pytest, SCORECARD, "book_tests/test_checks.py")  # in this order
     session.run("python", "-m", "booktools.stage", "stamp")
 
 

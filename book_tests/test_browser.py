@@ -119,12 +119,9 @@ def tiny(html_dir, tmp_path_factory) -> dict[str, Path]:
     for name, text in pages.items():
         (root / name).write_text(text, encoding="utf-8")
     # the 390-pixel pass only where it is tested: the copy stays quick
-    narrow = ["ch5/too-wide.html"]
-    quiet = {"log": lambda s: None}
     reports = browser.check_book(
-        root, None, pages=sorted(set(pages) - set(narrow)), narrow=False, **quiet
+        root, None, pages=sorted(pages), narrow={"ch5/too-wide.html"}, log=lambda s: None
     )
-    reports += browser.check_book(root, None, pages=narrow, **quiet)
     return {r.page: r for r in reports} | {"_label": label}
 
 

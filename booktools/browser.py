@@ -35,6 +35,7 @@ import shutil
 import socket
 import threading
 import time
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
@@ -317,7 +318,8 @@ def _full_screenshot(d, path: Path, width: int, mobile: bool = False) -> None:
         },
     )
     _settle(d)
-    shot = d.execute_cdp_cmd("Page.captureScreenshot", {"format": "png"})
+    # lossless still; a faster deflate (larger files) saves about 3 s of the book's check
+    shot = d.execute_cdp_cmd("Page.captureScreenshot", {"format": "png", "optimizeForSpeed": True})
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(base64.b64decode(shot["data"]))
 
@@ -473,7 +475,7 @@ def check_book(
     out_dir: str | Path | None = None,
     *,
     pages: list[str] | None = None,
-    narrow: bool = True,
+    narrow: bool | Collection[str] = True,
     log=print,
     workers: int = 2,
 ) -> list[PageReport]:
@@ -481,8 +483,9 @@ def check_book(
 
     ``out_dir`` receives the screenshots (``screenshots/``), the printed chapter
     (``pdf/``) and an ``index.html`` showing them all; None saves nothing.
-    ``pages`` limits the check to these pages (relative paths). ``workers``
-    browsers share the pages.
+    ``pages`` limits the check to these pages (relative paths). ``narrow``: check
+    every page at the phone width too (True), none (False), or only these pages.
+    ``workers`` browsers share the pages.
     """
     html_dir = Path(html_dir)
     todo = pages if pages is not None else pages_of(html_dir)
@@ -496,7 +499,8 @@ def check_book(
         try:
             for page in share:
                 try:
-                    rep = _check_page(d, base, page, out, narrow)
+                    at_narrow = narrow if isinstance(narrow, bool) else page in narrow
+                    rep = _check_page(d, base, page, out, at_narrow)
                 except Exception as exc:  # a hung or crashed page is a finding, not a crash
                     rep = PageReport(page, [f"the browser failed on the page: {exc!r}"[:300]])
                 found[page] = rep
