@@ -60,7 +60,7 @@ def tests(session: nox.Session) -> None:
     with session.chdir(session.create_tmp()):
         session.run("python", str(ROOT / "tools" / "check_install.py"))
     # the model code, once on both cores, before the tests that build models run
-    # (cold: about 30 s; two workers would otherwise generate the same model side by side)
+    # (cold: about 16 s; two workers would otherwise generate the same model side by side)
     session.run("python", "-m", "booktools.warm")
     # three workers on the two cores: some tests wait on kernels and subprocesses (about
     # 20 s of the run), and a third worker keeps both cores busy meanwhile (89.6 -> 80.1 s)
@@ -76,16 +76,17 @@ def _execute_notebooks(session: nox.Session) -> None:
     session.run("python", "-m", "booktools.warm")  # model code, before any cell's timeout runs
     # every page but the scorecard, which derives from the checks the pages record
     # (build/book-src/_checks/), so it runs after them, then the test of its count;
-    # with the pages, on whichever worker is free, the test that a perturbed
-    # parameter fails its page
+    # with the pages, first (it runs a slow page up to its failing check, and the
+    # pages follow slowest first), the test that a perturbed parameter fails its page
     pytest = ("pytest", "-p", "no:cacheprovider")
-    session.run(*pytest, "-n", "2", "-rP", "book_tests/test_notebooks.py", "--deselect", SCORECARD,
-                "book_tests/test_checks_bite.py", "--durations=0")  # fmt: skip
+    first = "book_tests/test_checks_bite.py"
+    session.run(*pytest, "-n", "2", "-rP", first, "book_tests/test_notebooks.py",
+                "--deselect", SCORECARD, "--durations=0")  # fmt: skip
     session.run(*pytest, SCORECARD, "book_tests/test_checks.py")  # in this order
     session.run("python", "-m", "booktools.stage", "stamp")
 
 
-def _npm_ci_start() -> None:
+def _npm_ci_start(session: nox.Session) -> None:
     """Start the book's ``npm ci`` in the background.
 
     It waits on the registry for about 11 s with both cores idle; started while the
@@ -94,14 +95,32 @@ def _npm_ci_start() -> None:
     Staging never reads node_modules, so the two do not meet.
     """
     global _npm
-    if _npm is not None or shutil.which("npm") is None:
+    if _npm is not None or shutil.which("npm") is None or not _book_will_run(session):
         return
     NPM_LOG.parent.mkdir(parents=True, exist_ok=True)
     with NPM_LOG.open("wb") as log:
         _npm = subprocess.Popen(
             NPM_CI, cwd=ROOT / "book", stdin=subprocess.DEVNULL, stdout=log, stderr=log
         )
-    atexit.register(_npm.wait)  # never left running when nox ends early
+    atexit.register(_npm_stop)
+
+
+def _book_will_run(session: nox.Session) -> bool:
+    """Is the book session among those of this run?  (nox keeps the selection on
+    its runner's configuration; when that is not to be found, assume it is.)"""
+    config = getattr(getattr(session, "_runner", None), "global_config", None)
+    chosen = getattr(config, "sessions", None)
+    return chosen is None or "book" in chosen
+
+
+def _npm_stop() -> None:
+    """When nox ends before the book session waited for it: end npm, do not wait on it."""
+    if _npm is not None and _npm.poll() is None:
+        _npm.terminate()
+        try:
+            _npm.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            _npm.kill()
 
 
 def _npm_ci(session: nox.Session) -> None:
@@ -111,10 +130,11 @@ def _npm_ci(session: nox.Session) -> None:
             session.run(*NPM_CI, external=True)
         return
     rc = _npm.wait()
-    log = NPM_LOG.read_text(encoding="utf-8", errors="replace")
+    log = NPM_LOG.read_text(encoding="utf-8", errors="replace").strip()
     session.log(f"npm ci (started by the notebooks session) ended with code {rc}")
     if rc:
         session.error(f"npm ci failed; its output:\n{log}")
+    print("\n".join(log.splitlines()[-5:]))  # its summary, as in a run in the foreground
 
 
 @nox.session(python="3.11")
@@ -122,7 +142,7 @@ def notebooks(session: nox.Session) -> None:
     """Execute every notebook of the book as a test; any cell error fails."""
     _start(session)
     session.install(*PINS, ".[test,book]")
-    _npm_ci_start()
+    _npm_ci_start(session)
     _execute_notebooks(session)
 
 

@@ -489,6 +489,12 @@ def check_book(
     """
     html_dir = Path(html_dir)
     todo = pages if pages is not None else pages_of(html_dir)
+    if not isinstance(narrow, bool):
+        if isinstance(narrow, str):
+            raise TypeError(f"narrow: give a set of pages, not the string {narrow!r}")
+        narrow = frozenset(narrow)
+        if not narrow <= set(todo):
+            raise ValueError(f"narrow names pages not checked: {sorted(narrow - set(todo))}")
     out = Path(out_dir) if out_dir is not None else None
     if out is not None and out.exists():
         shutil.rmtree(out)

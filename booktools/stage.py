@@ -36,7 +36,7 @@ def _files(folder: Path):
     for top, dirs, files in os.walk(folder):
         dirs[:] = [d for d in dirs if d not in _SKIP]
         found += [Path(top, f) for f in files]
-    yield from sorted(found)
+    yield from (f for f in sorted(found) if f.is_file())  # no broken links or sockets
 
 
 def source_hash() -> str:

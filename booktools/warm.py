@@ -1,9 +1,10 @@
 """Generate the model code the book uses before its notebooks run.
 
-Cold, generating a model costs from seconds (m) to over a minute (mctr with
-lateral flexibility). Done here, on both cores, before the notebooks start, it
-is paid once and never counts against a notebook cell's timeout; with the code
-cache already warm it takes a second. ``python -m booktools.warm``.
+Cold, generating a model costs from under a second (m) to about 8 s (mctr with
+lateral flexibility); all of these take about 16 s on two cores. Done here,
+before the notebooks start, it is paid once and never counts against a notebook
+cell's timeout; with the code cache already warm it takes a second.
+``python -m booktools.warm``.
 """
 
 from __future__ import annotations

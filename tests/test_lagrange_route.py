@@ -3,8 +3,10 @@
 :func:`shimmylib.symbolic.nonlinear._lagrange` forms ``M q'' = f`` on plain
 symbols; sympy's :class:`~sympy.physics.mechanics.LagrangesMethod` differentiates
 the time functions themselves.  Both routes must give the same equations: they
-are compared at random values of every symbol, for a yaw-only and a lateral
-carrier and for a tyre driven by a prescribed wheel motion.
+are compared at random values of every symbol, on a yaw-only carrier (straight
+tangent string tyre), a lateral one (mc) and two tyres driven by a prescribed
+wheel motion (mc; mctr, whose rigid ring brings the spin, a torque on the belt
+frame and a Rayleigh function of the coordinates), with the loads on the wheel.
 """
 
 from __future__ import annotations
@@ -45,12 +47,17 @@ def _values(model) -> np.ndarray:
 
 @pytest.mark.parametrize(
     ("tyre", "lateral", "kind"),
-    [("straight_tangent", True, "trailing"), ("mc", True, "trailing"), ("mc", False, "tyre")],
+    [
+        ("straight_tangent", False, "trailing"),
+        ("mc", True, "trailing"),
+        ("mc", False, "tyre"),
+        ("mctr", False, "tyre"),
+    ],
 )
 def test_the_plain_symbol_route_equals_lagranges_method(monkeypatch, tyre, lateral, kind):
     ours, syms = _values(_build(tyre, lateral, kind))
     monkeypatch.setattr(nonlinear, "_lagrange", _sympy_route)
     theirs, syms_ref = _values(_build(tyre, lateral, kind))
     assert syms == syms_ref
-    assert np.any(ours != 0) and ours.size > 4
+    assert np.any(ours != 0) and ours.size >= 2
     np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-12)

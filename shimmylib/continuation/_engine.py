@@ -19,7 +19,17 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["Event", "Options", "Rec", "Problem", "run", "correct", "tangent", "Factor"]
+__all__ = [
+    "ColumnOrder",
+    "Event",
+    "Options",
+    "Rec",
+    "Problem",
+    "run",
+    "correct",
+    "tangent",
+    "Factor",
+]
 
 
 @dataclass
@@ -68,25 +78,69 @@ class Rec:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-class Factor:
-    """LU factors of the square bordered matrix [[G_y], [row]]."""
+class ColumnOrder:
+    """A sparse LU's fill-reducing column order, kept for the next matrix of the
+    same shape and number of entries (a collocation system on the same mesh).
 
-    def __init__(self, A: Any, row: np.ndarray | None = None) -> None:
+    The minimum-degree ordering depends on the sparsity pattern alone, and
+    SuperLU computes it anew for every matrix: on a cycle's collocation system
+    that is a third of the factorisation (model m, 160 intervals: 1.8 -> 1.2 ms
+    per matrix) to a quarter (mctr with lateral flexibility, 20 intervals: 7.3 ->
+    5.6 ms in a branch); whole cycle branches run about 5 % quicker.  Any column
+    order gives the same solution (rows are still pivoted), so an order kept for
+    a pattern that has changed costs fill, never accuracy.
+    """
+
+    def __init__(self) -> None:
+        self.key: tuple[tuple[int, int], int] | None = None
+        self.q: np.ndarray | None = None  # A[:, q] is A in the kept order
+
+    def fits(self, A: Any) -> bool:
+        return self.q is not None and self.key == (A.shape, A.nnz)
+
+    def keep(self, A: Any, perm_c: np.ndarray) -> None:
+        self.key = (A.shape, A.nnz)
+        self.q = np.argsort(perm_c)
+
+
+class Factor:
+    """LU factors of the square bordered matrix [[G_y], [row]].
+
+    ``order`` (sparse matrices only) remembers the column order from one matrix
+    to the next of the same pattern; see :class:`ColumnOrder`.
+    """
+
+    def __init__(
+        self, A: Any, row: np.ndarray | None = None, order: ColumnOrder | None = None
+    ) -> None:
         if row is not None:
             A = sp.vstack([A, sp.csr_matrix(row)]) if sp.issparse(A) else np.vstack([A, row])
         self.sparse = sp.issparse(A)
+        self.q: np.ndarray | None = None  # the columns as factorised: A[:, q]
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if self.sparse:
-                # Minimum degree on A^T + A keeps the fill of the almost block-banded
-                # collocation matrix (with its dense border rows) small.
-                self.lu = spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A")
+                A = sp.csc_matrix(A)
+                if order is not None and order.fits(A):
+                    self.q = order.q
+                    self.lu = spla.splu(A[:, self.q], permc_spec="NATURAL")
+                else:
+                    # Minimum degree on A^T + A keeps the fill of the almost
+                    # block-banded collocation matrix (with its dense border rows) small.
+                    self.lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A")
+                    if order is not None:
+                        order.keep(A, self.lu.perm_c)
             else:
                 self.lu = sla.lu_factor(A, check_finite=False)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         if self.sparse:
-            return self.lu.solve(b)
+            x = self.lu.solve(b)
+            if self.q is None:
+                return x
+            out = np.empty_like(x)
+            out[self.q] = x
+            return out
         return sla.lu_solve(self.lu, b, check_finite=False)
 
     def det_sign(self) -> float:
@@ -94,6 +148,8 @@ class Factor:
         if self.sparse:
             d = self.lu.U.diagonal()
             sign = np.prod(np.sign(d)) * _parity(self.lu.perm_r) * _parity(self.lu.perm_c)
+            if self.q is not None:  # det A[:, q] = det A * sign(q)
+                sign *= _parity(self.q)
         else:
             lu, piv = self.lu
             sign = np.prod(np.sign(np.diag(lu))) * (-1.0) ** np.sum(piv != np.arange(piv.size))

@@ -22,7 +22,7 @@ import pandas as pd
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ._engine import Event, Factor, Options, Problem, Rec, correct, tangent
+from ._engine import ColumnOrder, Event, Factor, Options, Problem, Rec, correct, tangent
 from ._systems import Params
 from .branch import Branch, SpecialPoint
 from .collocation import Collocation, Orbit
@@ -347,9 +347,15 @@ class CycleProblem(Problem):
             (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
             shape=(self.nvar, self.nvar),
         )
-        fac = Factor(A)
+        fac = Factor(A, order=self.column_order())
         self._last_factor = (y.copy(), fac)
         return fac
+
+    def column_order(self) -> ColumnOrder:
+        """The sparse LU's column order, kept while the mesh keeps its intervals."""
+        if getattr(self, "_column_order", None) is None:
+            self._column_order = ColumnOrder()
+        return self._column_order
 
     def _bp_sign(self, y: np.ndarray, t: np.ndarray) -> float:
         """Sign of det [[G_y], [w t]]: flips at branch points of cycles.
@@ -727,7 +733,7 @@ class LPCCurveProblem(CycleProblem):
         A = sp.csc_matrix(
             (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nv, nv)
         )
-        return Factor(A)
+        return Factor(A, order=self.column_order())
 
     def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
         d = super().point_data(y, t, prev)

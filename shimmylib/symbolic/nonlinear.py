@@ -394,10 +394,11 @@ def _lagrange(kinetic, potential, rayleigh, coords, loads, N):
     tests compare the two), formed on plain symbols: every time function and its
     derivatives are symbols while differentiating, and d/dt is the chain rule over
     them.  sympy's own route differentiates expressions of time functions and
-    substitutes q'' = 0 afterwards, four times slower here (mctr with lateral
-    flexibility: 3.7 s against 0.8 s).  ``loads`` are (Point, force) and
-    (ReferenceFrame, torque) pairs; their generalised forces come from the
-    partial velocities, as in LagrangesMethod.
+    substitutes q'' = 0 afterwards, four to five times slower here
+    (``benchmarks/bench_lagrange.py``; mctr with lateral flexibility: 4.1 s
+    against 0.9 s).  ``loads`` are (Point, force) and (ReferenceFrame, torque)
+    pairs; their generalised forces come from the partial velocities, as in
+    LagrangesMethod.
     """
     L = sp.sympify(kinetic - potential)
     R = sp.sympify(rayleigh)
@@ -410,13 +411,18 @@ def _lagrange(kinetic, potential, rayleigh, coords, loads, N):
     funcs = set(coords)
     for ex in (L, R, *Q):
         funcs |= {f.expr if isinstance(f, sp.Derivative) else f for f in me.find_dynamicsymbols(ex)}
+    names = [f.func.__name__ for f in funcs]
+    if len(set(names)) != len(names):  # one symbol per name: two functions must not share one
+        raise ValueError(f"time functions with the same name: {sorted(names)}")
     fwd, bwd, nxt = {}, {}, {}  # time function -> symbol, back, symbol -> its derivative
+    second = set()  # the symbols of second derivatives
     for f in sorted(funcs, key=str):
         syms = [sp.Symbol(f"_lagrange{k}_{f.func.__name__}", real=True) for k in range(3)]
         for k, s in enumerate(syms):
             fwd[f.diff(_t, k) if k else f] = s
             bwd[s] = f.diff(_t, k) if k else f
         nxt[syms[0]], nxt[syms[1]] = syms[1], syms[2]
+        second.add(syms[2])
     Ls, Rs = L.xreplace(fwd), R.xreplace(fwd)
     q = [fwd[c] for c in coords]
     u = [fwd[c] for c in qd_t]
@@ -424,6 +430,9 @@ def _lagrange(kinetic, potential, rayleigh, coords, loads, N):
     mass, forcing = sp.zeros(n, n), sp.zeros(n, 1)
     for i in range(n):
         p = Ls.diff(u[i])
+        if p.free_symbols & second:
+            # d/dt would need third derivatives: not a mechanical system of these coordinates
+            raise ValueError(f"dL/d{coords[i].diff(_t)} holds a second derivative")
         # d/dt p without its q'' terms (those are the mass matrix's row)
         dpdt = p.diff(_t) + sum(
             (p.diff(s) * nxt[s] for s in p.free_symbols if s in nxt and s not in u),

@@ -111,7 +111,10 @@ def dense_program(arrays: Mapping[str, sp.Matrix | Sequence], prefix: str = "c")
 
 # The forward graphs and local derivatives of earlier calls in this process: a model's
 # value-and-gradient functions come in pairs over one graph (with and without the
-# parameter columns), which then share the cse and the diffs (mctr tyre: 4.7 -> 4.1 s).
+# parameter columns), which then share the cse and the diffs, and so do a process's
+# models over one Magic Formula (every variant the book uses, on two cores: 24.9 ->
+# 15.6 s with the Lagrange route of nonlinear.py).  Kept for the process: for the
+# mctr and mct models together a few thousand entries, about 35 MB.
 _GRAPHS: dict[tuple, tuple[list, list]] = {}
 _DIFFS: dict[tuple[sp.Expr, sp.Symbol], sp.Expr] = {}
 
