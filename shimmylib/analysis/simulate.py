@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from scipy.linalg import block_diag
 
 __all__ = ["SimulationError", "SimulationResult", "simulate"]
 
@@ -403,8 +402,16 @@ def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_s
         def rhs(t, y):
             return model.f_batch(y.reshape(n, k, order="F"), P).ravel(order="F")
 
+        # the diagonal blocks' places, for one vectorised assignment (scipy's block_diag
+        # took 150 us a call: a tenth of the two 80 s runs of Fig. 5.13 on CVODE)
+        ib = np.arange(k)[:, None, None] * n
+        rows = np.broadcast_to(ib + np.arange(n)[None, :, None], (k, n, n))
+        cols = np.broadcast_to(ib + np.arange(n)[None, None, :], (k, n, n))
+
         def jac(t, y):
-            return block_diag(*model.jac_batch(y.reshape(n, k, order="F"), P))
+            J = np.zeros((n * k, n * k))
+            J[rows, cols] = model.jac_batch(y.reshape(n, k, order="F"), P)
+            return J
 
         if callable(getattr(model, "ivp_into", None)):  # the model's in-place f (CVODE)
             rhs.into = model.ivp_into(P, runs=k)
