@@ -576,9 +576,23 @@ class TrailingWheel(_GeneratedModel, ODE):
         qdd = _solve(M, F[:nq])
         return np.concatenate([X[nq : 2 * nq], qdd, F[nq:]])
 
-    def _jacs(self, X: np.ndarray, P: np.ndarray, need_p: bool = True):
+    def _jacs(
+        self,
+        X: np.ndarray,
+        P: np.ndarray,
+        need_p: bool = True,
+        p_index: list | None = None,
+        need_j: bool = True,
+    ):
+        """J and (with ``need_p``) df/dp: every parameter column, or those of ``p_index``.
+
+        The composed C function writes every column; for a few columns of a batch
+        the numpy route takes them before the chain rule and the mass-matrix solve,
+        where most of the work is (mctr lateral, 80 states, one column: 4.7 -> 1.5 ms),
+        and leaves J out unless ``need_j`` (None in its place).
+        """
         c = self._c_jac[need_p]
-        if c is not None:
+        if c is not None and p_index is None:
             out = _composed(c, X, P, self._c_large)
             if out is not None:
                 return out[1], (out[2] if need_p else None)
@@ -588,16 +602,20 @@ class TrailingWheel(_GeneratedModel, ODE):
         M, F, M_X, M_P, F_XT, F_P = mod.dyn_jac(np.concatenate([X, T]), P)
         batch = X.shape[1:]
         F_T = F_XT[:, nx:]
-        F_X = F_XT[:, :nx] + np.einsum("ij...,jk...->ik...", F_T, T_X)
         qdd = _solve(M, F[:nq])
-        M_X = M_X.reshape((nq, nq, nx) + batch)
-        rX = F_X[:nq] - np.einsum("ijk...,j...->ik...", M_X, qdd)
-        J = np.zeros((nx, nx) + batch)
-        J[:nq, nq : 2 * nq] = np.eye(nq).reshape((nq, nq) + (1,) * len(batch))
-        J[nq : 2 * nq] = _solve(M, rX)
-        J[2 * nq :] = F_X[nq:]
+        J = None
+        if need_j or not need_p:
+            F_X = F_XT[:, :nx] + np.einsum("ij...,jk...->ik...", F_T, T_X)
+            M_X = M_X.reshape((nq, nq, nx) + batch)
+            rX = F_X[:nq] - np.einsum("ijk...,j...->ik...", M_X, qdd)
+            J = np.zeros((nx, nx) + batch)
+            J[:nq, nq : 2 * nq] = np.eye(nq).reshape((nq, nq) + (1,) * len(batch))
+            J[nq : 2 * nq] = _solve(M, rX)
+            J[2 * nq :] = F_X[nq:]
         if not need_p:
             return J, None
+        if p_index is not None:
+            F_P, T_P, M_P = F_P[:, p_index], T_P[:, p_index], M_P[:, p_index]
         F_Pt = F_P + np.einsum("ij...,jk...->ik...", F_T, T_P)
         M_P = M_P.reshape((nq, nq, -1) + batch)
         rP = F_Pt[:nq] - np.einsum("ijk...,j...->ik...", M_P, qdd)
@@ -649,8 +667,9 @@ class TrailingWheel(_GeneratedModel, ODE):
     def jac_p_batch(self, X, p, name: str) -> np.ndarray:
         """Parameter derivatives at many states: (n, m) -> (n, m)."""
         self.check_param(name)
-        JP = self._jacs(self._X(X, batch=True), self._P(p))[1]
-        return JP[:, self._num._index[name]]
+        k = self._num._index[name]
+        JP = self._jacs(self._X(X, batch=True), self._P(p), p_index=[k], need_j=False)[1]
+        return JP[:, 0]
 
     def jac_params(self, x, p=None) -> np.ndarray:
         """df/dp for every parameter at once: (n, n_params), columns as :attr:`param_names`."""

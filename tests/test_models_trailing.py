@@ -98,9 +98,13 @@ def test_batched_evaluation_equals_one_at_a_time(system):
     for i in range(6):
         assert np.allclose(F[:, i], system.f(X[:, i]), rtol=1e-13, atol=1e-12)
         assert np.allclose(J[i], system.jac(X[:, i]), rtol=1e-13, atol=1e-12)
-    assert np.allclose(
-        system.jac_p_batch(X, system.params, "e")[:, 2], system.jac_p(X[:, 2], None, "e")
-    )
+    # a batch's parameter column takes its own route (one column before the chain rule)
+    for name in ("e", "V", "k_psi", "F_z"):
+        JP = system.jac_p_batch(X, system.params, name)
+        assert JP.shape == X.shape and np.any(JP != 0), name
+        for i in range(6):
+            one = system.jac_p(X[:, i], None, name)
+            assert np.allclose(JP[:, i], one, rtol=1e-12, atol=1e-12 * np.max(np.abs(one))), name
 
 
 def test_outputs_are_named_in_degrees_and_millimetres(system):
