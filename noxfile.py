@@ -76,12 +76,11 @@ def _execute_notebooks(session: nox.Session) -> None:
     session.run("python", "-m", "booktools.warm")  # model code, before any cell's timeout runs
     # every page but the scorecard, which derives from the checks the pages record
     # (build/book-src/_checks/), so it runs after them, then the test of its count;
-    # with the pages, first (it runs a slow page up to its failing check, and the
-    # pages follow slowest first), the test that a perturbed parameter fails its page
+    # among the pages (book_tests/conftest.py places it), the test that a perturbed
+    # parameter fails its page
     pytest = ("pytest", "-p", "no:cacheprovider")
-    first = "book_tests/test_checks_bite.py"
-    session.run(*pytest, "-n", "2", "-rP", first, "book_tests/test_notebooks.py",
-                "--deselect", SCORECARD, "--durations=0")  # fmt: skip
+    session.run(*pytest, "-n", "2", "-rP", "book_tests/test_notebooks.py", "--deselect", SCORECARD,
+                "book_tests/test_checks_bite.py", "--durations=0")  # fmt: skip
     session.run(*pytest, SCORECARD, "book_tests/test_checks.py")  # in this order
     session.run("python", "-m", "booktools.stage", "stamp")
 

@@ -71,3 +71,18 @@ def pytest_generate_tests(metafunc):
         if not nbs:
             raise RuntimeError(f"no notebooks found in {folder}: stage the book first")
         metafunc.parametrize("notebook", nbs, ids=[str(p.relative_to(folder)) for p in nbs])
+
+
+# The perturbed-data check runs a slow page up to its failing check (15-25 s in the
+# suite): it goes among the slowest pages, after this one, so that it neither starts
+# beside the two slowest (and their process pools) nor is left for one worker at the end.
+BITE_AFTER = "ch5/hopf-and-pitchfork"
+
+
+def pytest_collection_modifyitems(config, items):
+    bite = [it for it in items if it.nodeid.startswith("book_tests/test_checks_bite.py")]
+    if not bite or len(bite) == len(items):
+        return
+    rest = [it for it in items if it not in bite]
+    at = next((i + 1 for i, it in enumerate(rest) if f"[{BITE_AFTER}.ipynb]" in it.nodeid), 0)
+    items[:] = rest[:at] + bite + rest[at:]

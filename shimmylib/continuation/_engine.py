@@ -93,13 +93,20 @@ class ColumnOrder:
 
     def __init__(self) -> None:
         self.key: tuple[tuple[int, int], int] | None = None
+        self.indptr: np.ndarray | None = None  # the entries per column, as a fingerprint
         self.q: np.ndarray | None = None  # A[:, q] is A in the kept order
 
     def fits(self, A: Any) -> bool:
-        return self.q is not None and self.key == (A.shape, A.nnz)
+        """Same shape, entries and entries per column (CSC) as the matrix kept from."""
+        return (
+            self.q is not None
+            and self.key == (A.shape, A.nnz)
+            and np.array_equal(self.indptr, A.indptr)
+        )
 
     def keep(self, A: Any, perm_c: np.ndarray) -> None:
         self.key = (A.shape, A.nnz)
+        self.indptr = A.indptr.copy()
         self.q = np.argsort(perm_c)
 
 
@@ -114,7 +121,12 @@ class Factor:
         self, A: Any, row: np.ndarray | None = None, order: ColumnOrder | None = None
     ) -> None:
         if row is not None:
-            A = sp.vstack([A, sp.csr_matrix(row)]) if sp.issparse(A) else np.vstack([A, row])
+            if sp.issparse(A):  # the row's zeros kept as entries: one pattern for any row
+                n = A.shape[1]
+                border = sp.csr_matrix((row, (np.zeros(n, dtype=int), np.arange(n))), shape=(1, n))
+                A = sp.vstack([A, border])
+            else:
+                A = np.vstack([A, row])
         self.sparse = sp.issparse(A)
         self.q: np.ndarray | None = None  # the columns as factorised: A[:, q]
         with np.errstate(all="ignore"), warnings.catch_warnings():
