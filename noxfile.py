@@ -12,6 +12,7 @@ matches, executing them itself otherwise.
 from __future__ import annotations
 
 import atexit
+import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -160,6 +161,7 @@ def book(session: nox.Session) -> None:
         session.log("reusing the notebooks executed by the `notebooks` session")
     session.run("python", "-m", "booktools.stage", "vendor")
     shutil.rmtree(ROOT / "build" / "book", ignore_errors=True)
+    warm = _compile_beside_the_build(session)
     session.run(
         "jupyter-book",
         "build",
@@ -171,6 +173,8 @@ def book(session: nox.Session) -> None:
         "-W",
         "--keep-going",
     )
+    if warm.wait() != 0:
+        session.log("(the bytecode warm-up beside the build failed; the build did not need it)")
     session.run(
         "pytest",
         "-p",
@@ -193,6 +197,28 @@ def book(session: nox.Session) -> None:
         "--durations=3",
     )
     session.log(f"the book is at {HTML / 'index.html'}")
+
+
+# what the API pages' autodoc imports, late in the build
+_AUTODOC_IMPORTS = (
+    "import shimmylib, shimmylib.continuation, shimmylib.atlases, shimmylib.symbolic, sympy, "
+    "pandas, matplotlib.pyplot, scipy.sparse.linalg, scipy.integrate, sqlalchemy, IPython"
+)
+
+
+def _compile_beside_the_build(session: nox.Session) -> subprocess.Popen:
+    """Import, on the other core, what the single-threaded build imports late.
+
+    In the session's fresh environment every first import compiles its bytecode: 7 s
+    of the build's 23 s. Imported beside it, that is done by the time autodoc gets
+    there (23.1 -> 19.6 s). Nothing depends on it: the build imports what it needs.
+    """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    return subprocess.Popen(
+        [str(Path(session.bin) / "python"), "-P", "-c", _AUTODOC_IMPORTS],  # -P: the installed copy
+        cwd=ROOT, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )  # fmt: skip
 
 
 def _is_fresh() -> bool:
