@@ -162,19 +162,12 @@ def book(session: nox.Session) -> None:
     session.run("python", "-m", "booktools.stage", "vendor")
     shutil.rmtree(ROOT / "build" / "book", ignore_errors=True)
     warm = _compile_beside_the_build(session)
-    session.run(
-        "jupyter-book",
-        "build",
-        "build/book-src",
-        "--path-output",
-        "build/book",
-        "--builder",
-        "html",
-        "-W",
-        "--keep-going",
-    )
-    if warm.wait() != 0:
-        session.log("(the bytecode warm-up beside the build failed; the build did not need it)")
+    try:
+        session.run("jupyter-book", "build", "build/book-src", "--path-output", "build/book",
+                    "--builder", "html", "-W", "--keep-going")  # fmt: skip
+    finally:
+        if warm.wait() != 0:
+            session.log("(the bytecode warm-up beside the build failed; the build did not need it)")
     session.run(
         "pytest",
         "-p",

@@ -2,11 +2,12 @@
 
     python benchmarks/bench_lagrange.py
 
-For each model: the time of :func:`shimmylib.symbolic.nonlinear._lagrange` (the
-equations formed on plain symbols) and of sympy's ``LagrangesMethod`` on the
-same energies and loads (the reference, in the same process, each from an empty
-sympy cache), their ratio, and
-the largest difference of the two results at random values of every symbol
+For each model: the time of :func:`shimmylib.symbolic.lagrange.mass_and_forcing`
+(the equations formed on plain symbols) and of
+:func:`~shimmylib.symbolic.lagrange.mass_and_forcing_by_lagranges_method` (sympy's
+``LagrangesMethod``) on the same energies and loads (the reference, in the
+same process, each from an empty sympy cache), their ratio, and the largest
+difference of the two results at random values of every symbol
 (tests/test_lagrange_route.py asserts the agreement).  Prints only.
 """
 
@@ -16,20 +17,13 @@ import time
 
 import numpy as np
 import sympy as sp
-import sympy.physics.mechanics as me
 from sympy.core.cache import clear_cache
 
 from shimmylib.symbolic import nonlinear
+from shimmylib.symbolic.lagrange import mass_and_forcing_by_lagranges_method
 
 CASES = [("mc", True, "trailing"), ("mct", True, "trailing"), ("mctr", False, "trailing"),
          ("mctr", True, "trailing"), ("mctr", False, "tyre")]  # fmt: skip
-
-
-def _sympy_route(kinetic, potential, rayleigh, coords, loads, N):
-    lm = me.LagrangesMethod(kinetic - potential, coords, forcelist=loads or None, frame=N)
-    lm.form_lagranges_equations()
-    qd = [c.diff(me.dynamicsymbols._t) for c in coords]
-    return lm.mass_matrix, lm.forcing + sp.Matrix([-sp.diff(rayleigh, v) for v in qd])
 
 
 def _timed(route, tyre, lateral, kind):
@@ -64,7 +58,7 @@ if __name__ == "__main__":
     print(f"{'model':24s} {'shimmylib s':>11s} {'sympy s':>8s} {'ratio':>6s} {'max diff':>9s}")
     for tyre, lateral, kind in CASES:
         t_ours, e_ours = _timed(ours, tyre, lateral, kind)
-        t_ref, e_ref = _timed(_sympy_route, tyre, lateral, kind)
+        t_ref, e_ref = _timed(mass_and_forcing_by_lagranges_method, tyre, lateral, kind)
         syms = sorted(set().union(*(sp.sympify(x).free_symbols for x in e_ours)), key=str)
         vals = np.random.default_rng(3).uniform(0.3, 1.7, len(syms))
         a, b = _values(e_ours, syms, vals), _values(e_ref, syms, vals)

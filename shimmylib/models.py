@@ -35,7 +35,7 @@ from .parameters import (
 from .symbolic.damping import StructureError
 from .symbolic.names import TYRE_MODELS
 from .symbolic.numeric import load_numeric
-from .symbolic.pointwise import LARGE_BATCH, LARGE_BATCH_C_CALLS_PER_OPERATION, pointwise
+from .symbolic.pointwise import c_on_large_batches, is_large_batch, pointwise
 from .tyres.protocol import INPUT_NAMES
 
 __all__ = [
@@ -420,7 +420,7 @@ def _composed(fn, X: np.ndarray, P, large: bool) -> tuple[np.ndarray, ...] | Non
     """The outputs of a composed C function; None where any is not finite (or the
     shapes are not the C function's), so that the numpy route gives its own result,
     and for a large batch unless ``large`` (the quicker route there, measured)."""
-    if not large and X.ndim > 1 and X.size >= LARGE_BATCH * X.shape[0]:
+    if not large and is_large_batch(X):
         return None
     try:
         out = fn(X, P)
@@ -521,11 +521,8 @@ class TrailingWheel(_GeneratedModel, ODE):
         self._c_jac = {True: compiled.get("composed_jac"), False: compiled.get("composed_jac_x")}
         # on large batches numpy's vectorised functions beat C's point by point where the
         # Magic Formula stays on numpy (see .symbolic.pointwise): the composition too
-        self._c_large = all(
-            compiled[k].calls <= LARGE_BATCH_C_CALLS_PER_OPERATION * compiled[k].operations
-            for k in ("slips_jac", "mf_grad", "dyn_jac")
-            if k in compiled
-        )
+        parts = ("slips_jac", "mf_grad", "dyn_jac")
+        self._c_large = all(c_on_large_batches(compiled[k]) for k in parts if k in compiled)
         super().__init__(params=self._num.default_params, states=list(mod.STATES))
         self._num.pvec(self.params)  # refuse a bad baseline now
 

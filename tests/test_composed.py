@@ -118,8 +118,11 @@ def test_the_quick_parameter_check_admits_exactly_what_the_rules_admit(tyre):
     from shimmylib.parameters import ParameterError
     from shimmylib.symbolic.damping import StructureError
 
-    num = sl.trailing_wheel(tyre)._num
+    model = sl.trailing_wheel(tyre)
+    num = model._num
     P0 = num.pvec(None)
+    # the structure's stiffness matrix (eqs. 4.16-4.19) is diagonal: positive definite
+    stiff = ["k_psi"] + (["k_y"] if model.lateral else [])
     for i, name in enumerate(num.param_names):
         for v in (-1.0, 0.0, 0.5, 1.0, 2.0, np.nan, np.inf, -np.inf):
             P = P0.copy()
@@ -129,6 +132,7 @@ def test_the_quick_parameter_check_admits_exactly_what_the_rules_admit(tyre):
             )
             if name == "zeta_s":
                 ok = ok and 0 <= v < 1
+            ok = ok and all(P[num._index[n]] > 0 for n in stiff)
             for names, _, _ in num._rim_checks():  # derived rim masses and inertia
                 ix = [num._index[n] for n in names]
                 ok = ok and P[ix[0]] - sum(P[j] for j in ix[1:]) > 0
@@ -137,6 +141,6 @@ def test_the_quick_parameter_check_admits_exactly_what_the_rules_admit(tyre):
                 admitted = True
             except ParameterError:
                 admitted = False
-            except StructureError:
-                admitted = ok  # the structure check: beyond the single-value rules
+            except StructureError:  # refused by the structure check (e.g. k_psi < 0)
+                admitted = False
             assert admitted == ok, (name, v)

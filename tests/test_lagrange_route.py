@@ -1,9 +1,10 @@
 """The nonlinear models' Lagrange equations against sympy's LagrangesMethod.
 
-:func:`shimmylib.symbolic.nonlinear._lagrange` forms ``M q'' = f`` on plain
-symbols; sympy's :class:`~sympy.physics.mechanics.LagrangesMethod` differentiates
-the time functions themselves.  Both routes must give the same equations: they
-are compared at random values of every symbol, on a yaw-only carrier (straight
+:func:`shimmylib.symbolic.lagrange.mass_and_forcing` forms ``M q'' = f`` on plain
+symbols; :func:`~shimmylib.symbolic.lagrange.mass_and_forcing_by_lagranges_method`
+lets sympy's ``LagrangesMethod`` differentiate the time functions themselves.
+Both routes must give the same equations: they are compared at random values of
+every symbol, on a yaw-only carrier (straight
 tangent string tyre), a lateral one (mc) and two tyres driven by a prescribed
 wheel motion (mc; mctr, whose rigid ring brings the spin, a torque on the belt
 frame and a Rayleigh function of the coordinates), with the loads on the wheel.
@@ -14,20 +15,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
-import sympy.physics.mechanics as me
 
 from shimmylib.symbolic import nonlinear
-
-
-def _sympy_route(kinetic, potential, rayleigh, coords, loads, N):
-    lm = me.LagrangesMethod(kinetic - potential, coords, forcelist=loads or None, frame=N)
-    lm.form_lagranges_equations()
-    forcing = lm.forcing
-    if rayleigh != 0:
-        forcing = forcing + sp.Matrix(
-            [-sp.diff(rayleigh, c.diff(me.dynamicsymbols._t)) for c in coords]
-        )
-    return lm.mass_matrix, forcing
+from shimmylib.symbolic.lagrange import mass_and_forcing_by_lagranges_method
 
 
 def _build(tyre: str, lateral: bool, kind: str):
@@ -56,7 +46,7 @@ def _values(model) -> np.ndarray:
 )
 def test_the_plain_symbol_route_equals_lagranges_method(monkeypatch, tyre, lateral, kind):
     ours, syms = _values(_build(tyre, lateral, kind))
-    monkeypatch.setattr(nonlinear, "_lagrange", _sympy_route)
+    monkeypatch.setattr(nonlinear, "_lagrange", mass_and_forcing_by_lagranges_method)
     theirs, syms_ref = _values(_build(tyre, lateral, kind))
     assert syms == syms_ref
     assert np.any(ours != 0) and ours.size >= 2

@@ -103,17 +103,13 @@ def solve_cvode(
         grows.terminal, grows.direction = [True], [-1]
         options.update(eventsfn=grows, num_events=1)
     solver = CVODE(into if into is not None else rhs, **options)
-    # checkpoints: CVODE's step limit counts per requested time, so that a run which
-    # stalls (a step that no longer advances t, e.g. on nan) ends with a message
-    k = int(min(max(CHECKPOINTS, np.ceil((t1 - t0) / CHECKPOINT_DT)), MAX_CHECKPOINTS))
-    grid = np.linspace(t0, t1, k + 1)[1:]
     if t_out is not None and progress is None and time_limit is None:
-        return _in_one_call(solver, x0, t0, t1, t_out, grid)
+        return _in_one_call(solver, x0, t0, t1, t_out, _checkpoints(t0, t1))
     solver.init_step(t0, x0)
     deadline = None if time_limit is None else time.monotonic() + float(time_limit)
-    if t_out is None:
+    if t_out is None:  # every step is an output: no checkpoints needed
         return _step_by_step(solver, x0, t0, t1, progress, deadline)
-    stops = np.union1d(t_out[t_out > t0], grid)
+    stops = np.union1d(t_out[t_out > t0], _checkpoints(t0, t1))
     keep = np.isin(stops, t_out)
     ts: list[float] = [t0] if np.any(t_out == t0) else []
     ys: list[np.ndarray] = [x0.copy()] if ts else []
@@ -168,6 +164,14 @@ def _step_by_step(solver, x0, t0: float, t1: float, progress, deadline) -> Cvode
             status = "time limit"
             break
     return CvodeRun(np.array(ts), _states(ys, x0), status, ts[-1], t_blow, msg)
+
+
+def _checkpoints(t0: float, t1: float) -> np.ndarray:
+    """Times to stop at on the way: CVODE's step limit counts per requested time, so
+    that a run which stalls (a step that no longer advances t, e.g. on nan) ends
+    with a message."""
+    k = int(min(max(CHECKPOINTS, np.ceil((t1 - t0) / CHECKPOINT_DT)), MAX_CHECKPOINTS))
+    return np.linspace(t0, t1, k + 1)[1:]
 
 
 def _in_one_call(solver, x0, t0: float, t1: float, t_out: np.ndarray, grid) -> CvodeRun:

@@ -413,7 +413,7 @@ def _simulate_batch(model, X0, t_span, params, method, t_eval, rtol, atol, max_s
             J[rows, cols] = model.jac_batch(y.reshape(n, k, order="F"), P)
             return J
 
-        if callable(getattr(model, "ivp_into", None)):  # the model's in-place f (CVODE)
+        if method == "CVODE" and callable(getattr(model, "ivp_into", None)):  # in-place f
             rhs.into = model.ivp_into(P, runs=k)
 
     cvode = method == "CVODE"  # no dense output: the output times themselves

@@ -80,7 +80,7 @@ class Rec:
 
 class ColumnOrder:
     """A sparse LU's fill-reducing column order, kept for the next matrix of the
-    same shape and number of entries (a collocation system on the same mesh).
+    same pattern (a collocation system on the same mesh).
 
     The minimum-degree ordering depends on the sparsity pattern alone, and
     SuperLU computes it anew for every matrix: on a cycle's collocation system
@@ -92,22 +92,17 @@ class ColumnOrder:
     """
 
     def __init__(self) -> None:
-        self.key: tuple[tuple[int, int], int] | None = None
-        self.indptr: np.ndarray | None = None  # the entries per column, as a fingerprint
+        self.shape: tuple[int, int] | None = None
+        self.indptr: np.ndarray | None = None  # CSC: the entries of each column
         self.q: np.ndarray | None = None  # A[:, q] is A in the kept order
 
     def fits(self, A: Any) -> bool:
-        """Same shape, entries and entries per column (CSC) as the matrix kept from."""
-        return (
-            self.q is not None
-            and self.key == (A.shape, A.nnz)
-            and np.array_equal(self.indptr, A.indptr)
-        )
+        """Same shape and entries per column (so, entries) as the matrix kept from."""
+        same = self.q is not None and A.shape == self.shape
+        return same and np.array_equal(self.indptr, A.indptr)
 
     def keep(self, A: Any, perm_c: np.ndarray) -> None:
-        self.key = (A.shape, A.nnz)
-        self.indptr = A.indptr.copy()
-        self.q = np.argsort(perm_c)
+        self.shape, self.indptr, self.q = A.shape, A.indptr.copy(), np.argsort(perm_c)
 
 
 class Factor:

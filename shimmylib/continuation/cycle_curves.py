@@ -143,7 +143,7 @@ class _CycleCurve(CycleProblem):
         A = sp.csc_matrix(
             (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nv, nv)
         )
-        return Factor(A, order=self.column_order())
+        return Factor(A, order=self.column_order)
 
     def after_accept(self, rec: Rec, count: int) -> Rec:
         _, _, _, v, _, w = self._g(rec.y)

@@ -230,6 +230,8 @@ class CycleProblem(Problem):
         self.ref_u = None
         self.ref_du = None
         self._jcache = None
+        # the sparse LU's column order, kept while the mesh keeps its intervals
+        self.column_order = ColumnOrder()
         self.max_period = np.inf
         # parameters of the Hopf point the branch ran into, when it did (see stop)
         self.hopf_end: dict[str, float] | None = None
@@ -347,15 +349,9 @@ class CycleProblem(Problem):
             (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
             shape=(self.nvar, self.nvar),
         )
-        fac = Factor(A, order=self.column_order())
+        fac = Factor(A, order=self.column_order)
         self._last_factor = (y.copy(), fac)
         return fac
-
-    def column_order(self) -> ColumnOrder:
-        """The sparse LU's column order, kept while the mesh keeps its intervals."""
-        if getattr(self, "_column_order", None) is None:
-            self._column_order = ColumnOrder()
-        return self._column_order
 
     def _bp_sign(self, y: np.ndarray, t: np.ndarray) -> float:
         """Sign of det [[G_y], [w t]]: flips at branch points of cycles.
@@ -733,7 +729,7 @@ class LPCCurveProblem(CycleProblem):
         A = sp.csc_matrix(
             (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nv, nv)
         )
-        return Factor(A, order=self.column_order())
+        return Factor(A, order=self.column_order)
 
     def point_data(self, y: np.ndarray, t: np.ndarray, prev: dict | None) -> dict:
         d = super().point_data(y, t, prev)

@@ -344,4 +344,4 @@ CYCLES = ContinuationSettings(ds_max=0.2, max_points=300)
 CURVES = ContinuationSettings(max_points=500, chord=False)
 #: Defaults of :func:`~shimmylib.continuation.cycle_fold_curve`: each residual of the
 #: LPC system needs an LU of its own, so chord steps do not pay.
-CYCLE_FOLD_CURVE = CURVES.replace(max_newton=12, chord=False)
+CYCLE_FOLD_CURVE = CURVES.replace(max_newton=12)

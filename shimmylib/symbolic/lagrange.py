@@ -1,9 +1,10 @@
 """Helpers over :mod:`sympy.physics.mechanics` for Lagrange's equations.
 
-Two small steps that every model of the project takes: form Lagrange's
-equations of a system (kinetic and potential energy, non-conservative forces
-and torques), and linearise them about an equilibrium into
-``M q'' + D q' + K q = B u``.
+The steps every model of the project takes: form Lagrange's equations of a
+system (kinetic and potential energy, non-conservative forces and torques), as
+equations or as mass matrix and forcing ``M q'' = f`` (the nonlinear models;
+formed on plain symbols, with sympy's ``LagrangesMethod`` as the reference),
+and linearise them about an equilibrium into ``M q'' + D q' + K q = B u``.
 """
 
 from __future__ import annotations
@@ -14,7 +15,15 @@ from dataclasses import dataclass
 import sympy as sp
 import sympy.physics.mechanics as me
 
-__all__ = ["LinearSecondOrder", "lagrange_equations", "linearize_second_order"]
+__all__ = [
+    "LinearSecondOrder",
+    "lagrange_equations",
+    "linearize_second_order",
+    "mass_and_forcing",
+    "mass_and_forcing_by_lagranges_method",
+]
+
+_t = me.dynamicsymbols._t
 
 
 def lagrange_equations(
@@ -48,6 +57,89 @@ def lagrange_equations(
         kinetic - potential, list(coordinates), forcelist=list(forcelist) or None, frame=frame
     )
     return sp.Matrix(lm.form_lagranges_equations())
+
+
+def mass_and_forcing(
+    kinetic: sp.Expr,
+    potential: sp.Expr,
+    rayleigh: sp.Expr,
+    coords: Sequence[sp.Function],
+    loads: Sequence[tuple] | None,
+    N: me.ReferenceFrame,
+) -> tuple[sp.Matrix, sp.Matrix]:
+    """Mass matrix and forcing, ``M q'' = f``, of Lagrange's equations
+    ``d/dt dL/dq' - dL/dq = Q - dR/dq'`` with ``L = kinetic - potential``.
+
+    The same equations as :func:`mass_and_forcing_by_lagranges_method` (the tests
+    compare the two), formed on plain symbols: every time function and its
+    derivatives are symbols while differentiating, and d/dt is the chain rule over
+    them.  sympy's own route differentiates expressions of time functions and
+    substitutes q'' = 0 afterwards, four to five times slower here
+    (``benchmarks/bench_lagrange.py``; mctr with lateral flexibility: 4.1 s
+    against 0.9 s).  ``loads`` are (Point, force) and (ReferenceFrame, torque)
+    pairs; their generalised forces come from the partial velocities, as in
+    LagrangesMethod.
+    """
+    L = sp.sympify(kinetic - potential)
+    R = sp.sympify(rayleigh)
+    qd_t = [c.diff(_t) for c in coords]
+    Q = [sp.Integer(0)] * len(coords)
+    for obj, F in loads or ():
+        v = obj.vel(N) if isinstance(obj, me.Point) else obj.ang_vel_in(N)
+        for i, qd in enumerate(qd_t):
+            Q[i] += v.diff(qd, N).dot(F)
+    funcs = set(coords)
+    for ex in (L, R, *Q):
+        funcs |= {f.expr if isinstance(f, sp.Derivative) else f for f in me.find_dynamicsymbols(ex)}
+    names = [f.func.__name__ for f in funcs]
+    if len(set(names)) != len(names):  # one symbol per name: two functions must not share one
+        raise ValueError(f"time functions with the same name: {sorted(names)}")
+    fwd, bwd, nxt = {}, {}, {}  # time function -> symbol, back, symbol -> its derivative
+    second = set()  # the symbols of second derivatives
+    for f in sorted(funcs, key=str):
+        syms = [sp.Symbol(f"_lagrange{k}_{f.func.__name__}", real=True) for k in range(3)]
+        for k, s in enumerate(syms):
+            fwd[f.diff(_t, k) if k else f] = s
+            bwd[s] = f.diff(_t, k) if k else f
+        nxt[syms[0]], nxt[syms[1]] = syms[1], syms[2]
+        second.add(syms[2])
+    Ls, Rs = L.xreplace(fwd), R.xreplace(fwd)
+    q = [fwd[c] for c in coords]
+    u = [fwd[c] for c in qd_t]
+    n = len(coords)
+    mass, forcing = sp.zeros(n, n), sp.zeros(n, 1)
+    for i in range(n):
+        p = Ls.diff(u[i])
+        if p.free_symbols & second:
+            # d/dt would need third derivatives: not a mechanical system of these coordinates
+            raise ValueError(f"dL/d{coords[i].diff(_t)} holds a second derivative")
+        # d/dt p without its q'' terms (those are the mass matrix's row)
+        dpdt = p.diff(_t) + sum(
+            (p.diff(s) * nxt[s] for s in p.free_symbols if s in nxt and s not in u),
+            sp.Integer(0),
+        )
+        for j in range(n):
+            mass[i, j] = p.diff(u[j])
+        forcing[i] = Ls.diff(q[i]) - dpdt + Q[i].xreplace(fwd) - Rs.diff(u[i])
+    return mass.xreplace(bwd), forcing.xreplace(bwd)
+
+
+def mass_and_forcing_by_lagranges_method(
+    kinetic: sp.Expr,
+    potential: sp.Expr,
+    rayleigh: sp.Expr,
+    coords: Sequence[sp.Function],
+    loads: Sequence[tuple] | None,
+    N: me.ReferenceFrame,
+) -> tuple[sp.Matrix, sp.Matrix]:
+    """:func:`mass_and_forcing` by sympy's ``LagrangesMethod`` (the reference route,
+    four to five times slower on the nonlinear models)."""
+    lm = me.LagrangesMethod(kinetic - potential, list(coords), forcelist=loads or None, frame=N)
+    lm.form_lagranges_equations()
+    forcing = lm.forcing
+    if rayleigh != 0:
+        forcing = forcing + sp.Matrix([-sp.diff(rayleigh, c.diff(_t)) for c in coords])
+    return lm.mass_matrix, forcing
 
 
 @dataclass(frozen=True)

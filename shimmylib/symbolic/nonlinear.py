@@ -12,8 +12,9 @@ One source per model. Every model is assembled from two parts:
   or yaw plus lateral hinge flexibility), or a prescribed wheel-centre path for
   the tyre-only models (chapter 3 protocol).
 
-Lagrange's equations are formed from the energies and loads (:func:`_lagrange`,
-checked against :class:`sympy.physics.mechanics.LagrangesMethod`) with the exact
+Lagrange's equations are formed from the energies and loads
+(:func:`shimmylib.symbolic.lagrange.mass_and_forcing`, checked against sympy's
+``LagrangesMethod``) with the exact
 planar kinematics (the large yaw angle psi is kept in sin and
 cos, eq. 4.21). The tyre force ``Fyc`` and moment ``Mzc`` are placeholders
 (symbols ``T_Fy``, ``T_Mz``): the Magic Formula is a force element evaluated
@@ -40,6 +41,7 @@ import sympy.physics.mechanics as me
 
 from ..tyres.magic_formula import MF_PARAMETER_NAMES
 from .damping import structural_damping_symbolic
+from .lagrange import mass_and_forcing as _lagrange
 from .names import LINEAR_TYRE_MODELS, MF_TYRE_MODELS, TYRE_MODELS
 
 __all__ = [
@@ -386,64 +388,6 @@ def _rigid_ring(N: me.ReferenceFrame, W: me.ReferenceFrame, Wc: me.Point) -> _Ty
 
 
 # ----------------------------------------------------------------------------- assembly
-def _lagrange(kinetic, potential, rayleigh, coords, loads, N):
-    """Mass matrix and forcing, ``M q'' = f``, of Lagrange's equations
-    ``d/dt dL/dq' - dL/dq = Q - dR/dq'`` with ``L = kinetic - potential``.
-
-    The same equations as :class:`sympy.physics.mechanics.LagrangesMethod` (the
-    tests compare the two), formed on plain symbols: every time function and its
-    derivatives are symbols while differentiating, and d/dt is the chain rule over
-    them.  sympy's own route differentiates expressions of time functions and
-    substitutes q'' = 0 afterwards, four to five times slower here
-    (``benchmarks/bench_lagrange.py``; mctr with lateral flexibility: 4.1 s
-    against 0.9 s).  ``loads`` are (Point, force) and (ReferenceFrame, torque)
-    pairs; their generalised forces come from the partial velocities, as in
-    LagrangesMethod.
-    """
-    L = sp.sympify(kinetic - potential)
-    R = sp.sympify(rayleigh)
-    qd_t = [c.diff(_t) for c in coords]
-    Q = [sp.Integer(0)] * len(coords)
-    for obj, F in loads or ():
-        v = obj.vel(N) if isinstance(obj, me.Point) else obj.ang_vel_in(N)
-        for i, qd in enumerate(qd_t):
-            Q[i] += v.diff(qd, N).dot(F)
-    funcs = set(coords)
-    for ex in (L, R, *Q):
-        funcs |= {f.expr if isinstance(f, sp.Derivative) else f for f in me.find_dynamicsymbols(ex)}
-    names = [f.func.__name__ for f in funcs]
-    if len(set(names)) != len(names):  # one symbol per name: two functions must not share one
-        raise ValueError(f"time functions with the same name: {sorted(names)}")
-    fwd, bwd, nxt = {}, {}, {}  # time function -> symbol, back, symbol -> its derivative
-    second = set()  # the symbols of second derivatives
-    for f in sorted(funcs, key=str):
-        syms = [sp.Symbol(f"_lagrange{k}_{f.func.__name__}", real=True) for k in range(3)]
-        for k, s in enumerate(syms):
-            fwd[f.diff(_t, k) if k else f] = s
-            bwd[s] = f.diff(_t, k) if k else f
-        nxt[syms[0]], nxt[syms[1]] = syms[1], syms[2]
-        second.add(syms[2])
-    Ls, Rs = L.xreplace(fwd), R.xreplace(fwd)
-    q = [fwd[c] for c in coords]
-    u = [fwd[c] for c in qd_t]
-    n = len(coords)
-    mass, forcing = sp.zeros(n, n), sp.zeros(n, 1)
-    for i in range(n):
-        p = Ls.diff(u[i])
-        if p.free_symbols & second:
-            # d/dt would need third derivatives: not a mechanical system of these coordinates
-            raise ValueError(f"dL/d{coords[i].diff(_t)} holds a second derivative")
-        # d/dt p without its q'' terms (those are the mass matrix's row)
-        dpdt = p.diff(_t) + sum(
-            (p.diff(s) * nxt[s] for s in p.free_symbols if s in nxt and s not in u),
-            sp.Integer(0),
-        )
-        for j in range(n):
-            mass[i, j] = p.diff(u[j])
-        forcing[i] = Ls.diff(q[i]) - dpdt + Q[i].xreplace(fwd) - Rs.diff(u[i])
-    return mass.xreplace(bwd), forcing.xreplace(bwd)
-
-
 def _to_symbols(coords, zsyms, extra_funcs=()):
     """Substitution dict from time functions to plain symbols; and those symbols."""
     q = [sp.Symbol(c.func.__name__, real=True) for c in coords]

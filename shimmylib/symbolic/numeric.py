@@ -47,8 +47,8 @@ __all__ = ["load_numeric", "model_key", "mf_symbolic"]
 
 #: the modules the generated code is made from; their files are read, not imported
 _SOURCES = (
-    ".nonlinear", ".names", ".damping", ".codegen", ".program", "..tyres.magic_formula",
-    ".numeric",
+    ".nonlinear", ".lagrange", ".names", ".damping", ".codegen", ".program",
+    "..tyres.magic_formula", ".numeric",
 )  # fmt: skip
 
 

@@ -120,18 +120,28 @@ LARGE_BATCH = 256  # points
 LARGE_BATCH_C_CALLS_PER_OPERATION = 0.09  # at most, for C on a large batch
 
 
+def c_on_large_batches(compiled) -> bool:
+    """Is C the quicker route for ``compiled`` on a large batch (see above)?"""
+    return compiled.calls <= LARGE_BATCH_C_CALLS_PER_OPERATION * compiled.operations
+
+
+def is_large_batch(X) -> bool:
+    """A batch of states (n, ...) of at least LARGE_BATCH points."""
+    shape = np.shape(X)
+    return len(shape) > 1 and math.prod(shape[1:]) >= LARGE_BATCH
+
+
 def _compiled_first(compiled, fallback):
     """The C function where it is the quicker route (see above); the Python route
     otherwise, and for what C does not take (odd shapes)."""
     single_c = compiled.statements >= SINGLE_POINT_C_FROM
-    large_c = compiled.calls <= LARGE_BATCH_C_CALLS_PER_OPERATION * compiled.operations
+    large_c = c_on_large_batches(compiled)
 
     def call(X, P, *args):
         if X is None or _ndim(X) == 1:
             use_c = single_c if _ndim(P) == 1 else True
         else:
-            shape = np.shape(X)
-            use_c = large_c or math.prod(shape[1:]) < LARGE_BATCH
+            use_c = large_c or not is_large_batch(X)
         if use_c and not args:
             try:
                 return compiled(X, P)

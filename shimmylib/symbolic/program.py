@@ -18,6 +18,7 @@ a model whose code is in the cache is built without sympy.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -109,14 +110,20 @@ def dense_program(arrays: Mapping[str, sp.Matrix | Sequence], prefix: str = "c")
     return prog
 
 
-# The forward graphs and local derivatives of earlier calls in this process: a model's
-# value-and-gradient functions come in pairs over one graph (with and without the
-# parameter columns), which then share the cse and the diffs, and so do a process's
-# models over one Magic Formula (every variant the book uses, on two cores: 24.9 ->
-# 15.6 s with the Lagrange route of nonlinear.py).  Kept for the process: for the
-# mctr and mct models together a few thousand entries, about 35 MB.
-_GRAPHS: dict[tuple, tuple[list, list]] = {}
-_DIFFS: dict[tuple[sp.Expr, sp.Symbol], sp.Expr] = {}
+# The forward graphs (_graph) and local derivatives (_safe_diff) of earlier calls are
+# kept for the process (functools.cache): a model's value-and-gradient functions come in
+# pairs over one graph (with and without the parameter columns), and a process's models
+# share one Magic Formula (every variant the book uses, on two cores: 24.9 -> 15.6 s
+# with the Lagrange route of lagrange.py); for the mctr and mct models together a few
+# thousand entries, about 35 MB.
+
+
+@functools.cache
+def _graph(exprs: tuple, values_prefix: str) -> tuple[list, list]:
+    """The common-subexpression graph of ``exprs``, its intermediates named ``values_prefix``."""
+    return sp.cse(
+        list(exprs), symbols=sp.numbered_symbols(f"_{values_prefix}", real=True), order="none"
+    )
 
 
 def reverse_gradient(
@@ -140,13 +147,7 @@ def reverse_gradient(
     (values, grads) : the value expressions (``len(exprs)``) and a nested list
         ``grads[k][j] = d exprs[k] / d wrt[j]`` in terms of the assignments.
     """
-    vp = values_prefix or f"{prefix}v"
-    key = (tuple(exprs), vp)
-    if key not in _GRAPHS:
-        _GRAPHS[key] = sp.cse(
-            list(exprs), symbols=sp.numbered_symbols(f"_{vp}", real=True), order="none"
-        )
-    reps, reds = _GRAPHS[key]
+    reps, reds = _graph(tuple(exprs), values_prefix or f"{prefix}v")
     rep_syms = [s for s, _ in reps]
     rep_set = set(rep_syms)
     wrt = list(wrt)
@@ -223,17 +224,14 @@ def _before_first_use(
     return out
 
 
+@functools.cache
 def _safe_diff(e: sp.Expr, s: sp.Symbol) -> sp.Expr:
-    if (e, s) in _DIFFS:
-        return _DIFFS[e, s]
     d = sp.diff(e, s)
     # 1/sqrt(u) from d sqrt(u): 0 where u = 0 (see RSqrt0)
-    d = d.replace(
+    return d.replace(
         lambda x: isinstance(x, sp.Pow) and x.exp == sp.Rational(-1, 2) and not x.base.is_positive,
         lambda x: RSqrt0(x.base),
     )
-    _DIFFS[e, s] = d
-    return d
 
 
 def render_function(

@@ -116,10 +116,9 @@ def confirm_by_simulation(
     """
     T = float(orbit_t[-1] - orbit_t[0])
     t = np.linspace(0.0, periods * T, periods * 400 + 1)
+    # a run that does not complete raises SimulationError, saying where it stopped
     run = simulate(model, periods * T, x0=orbit_x[0], t_eval=t, rtol=rtol, atol=atol,
-                   blowup=np.inf, method="CVODE", check=False)  # fmt: skip
-    if not run.completed:
-        raise RuntimeError(f"simulation stopped at t = {run.t_reached:.4g} s: {run.message}")
+                   blowup=np.inf, method="CVODE")  # fmt: skip
     x = run.x
     i_psi = model.states.index("psi")
     psi = x[i_psi]

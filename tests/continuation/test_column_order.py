@@ -22,10 +22,11 @@ def test_a_kept_order_solves_and_signs_like_a_fresh_factorisation():
     n = 60
     pattern = (rng.integers(0, n, 400), rng.integers(0, n, 400))
     order = ColumnOrder()
+    signs = set()
     for k in range(6):
         A = _matrix(rng, pattern, n)
-        if k % 2:  # a determinant of either sign
-            A = sp.csc_matrix(A.multiply(-1) if k % 4 == 1 else A)
+        if k % 2:  # the first row negated: the determinant changes sign, the pattern stays
+            A = sp.csc_matrix(sp.diags(np.r_[-1.0, np.ones(n - 1)]) @ A)
         b = rng.standard_normal(n)
         kept = Factor(A, order=order)
         assert (kept.q is not None) == (k > 0)  # the first one computes the order
@@ -33,6 +34,8 @@ def test_a_kept_order_solves_and_signs_like_a_fresh_factorisation():
         assert np.allclose(A @ x, b, rtol=0, atol=1e-10 * np.abs(b).max())
         assert kept.det_sign() == np.sign(np.linalg.det(A.toarray()))
         assert kept.det_sign() == Factor(A).det_sign()
+        signs.add(kept.det_sign())
+    assert signs == {-1.0, 1.0}
 
 
 def test_a_new_pattern_gets_its_own_order():
