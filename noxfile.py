@@ -24,7 +24,7 @@ PINS = ("-c", "environment/requirements.txt")
 HTML = ROOT / "build" / "book" / "_build" / "html"
 NPM_CI = ("npm", "ci", "--no-audit", "--no-fund", "--ignore-scripts")
 NPM_LOG = ROOT / "build" / "npm-ci.log"
-# `npm ci` started by the notebooks session, for the book session (see _npm_ci_start)
+# `npm ci` run in the background while the notebooks execute, for the book build (see _npm_ci_start)
 _npm: subprocess.Popen | None = None
 
 nox.options.default_venv_backend = "uv|virtualenv"
@@ -89,8 +89,9 @@ def _execute_notebooks(session: nox.Session) -> None:
 def _npm_ci_start(session: nox.Session) -> None:
     """Start the book's ``npm ci`` in the background.
 
-    It waits on the registry for about 11 s with both cores idle; started while the
-    notebooks execute, it is done when the book session needs its files.  Its output
+    It waits on the registry for about 11 s with both cores idle; started before the
+    notebooks execute (by the notebooks session, or by the book session when it
+    executes them itself), it is done when the book build needs its files.  Its output
     goes to build/npm-ci.log; the book session waits for it and checks how it ended.
     Staging never reads node_modules, so the two do not meet.
     """
@@ -131,7 +132,7 @@ def _npm_ci(session: nox.Session) -> None:
         return
     rc = _npm.wait()
     log = NPM_LOG.read_text(encoding="utf-8", errors="replace").strip()
-    session.log(f"npm ci (started by the notebooks session) ended with code {rc}")
+    session.log(f"npm ci (run in the background) ended with code {rc}")
     if rc:
         session.error(f"npm ci failed; its output:\n{log}")
     print("\n".join(log.splitlines()[-5:]))  # its summary, as in a run in the foreground
@@ -153,12 +154,13 @@ def book(session: nox.Session) -> None:
     session.install(*PINS, ".[test,book,browser]")
     if shutil.which("npm") is None:
         session.error("npm is needed to fetch MathJax, require.js and the widget manager")
-    _npm_ci(session)
     if not _is_fresh():
         session.log("executing the notebooks (no up-to-date executed copies)")
+        _npm_ci_start(session)  # in the background meanwhile (it waits on the registry)
         _execute_notebooks(session)
     else:
         session.log("reusing the notebooks executed by the `notebooks` session")
+    _npm_ci(session)
     session.run("python", "-m", "booktools.stage", "vendor")
     shutil.rmtree(ROOT / "build" / "book", ignore_errors=True)
     warm = _compile_beside_the_build(session)

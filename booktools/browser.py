@@ -292,7 +292,7 @@ return out;
 # frame is laid out with the new size), and 100 ms of margin.
 _FRAMES = r"""
 const done = arguments[arguments.length - 1];
-requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(done, 100)));
+requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(done, 0)));
 """
 
 
@@ -404,6 +404,8 @@ def _check_page(d, base: str, page: str, out: Path | None, narrow: bool) -> Page
     t0 = time.perf_counter()
     d.get_log("browser")
     d.get_log("performance")
+    # the previous page is left first: a viewport change there would lay it out again
+    d.get("about:blank")
     d.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
     d.get(base + page)
     r = d.execute_async_script(_SETTLE_AND_INSPECT, SETTLE_TIMEOUT)
@@ -424,7 +426,8 @@ def _check_page(d, base: str, page: str, out: Path | None, narrow: bool) -> Page
         if page == PDF_PAGE:
             rep.problems += _pdf_problems(d, out / "pdf" / f"{stem.replace('/', '-')}.pdf")
         _full_screenshot(d, out / "screenshots" / f"{stem}.png", DESKTOP[0])
-        d.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+        if not narrow:
+            d.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
     if narrow:
         w, h = NARROW
         d.execute_cdp_cmd(
@@ -442,7 +445,6 @@ def _check_page(d, base: str, page: str, out: Path | None, narrow: bool) -> Page
         rep.problems += [f"at {w} px: {s}" for s in found]
         if out is not None:
             _full_screenshot(d, out / "screenshots" / f"{stem}.{w}px.png", w, mobile=True)
-        d.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
     # what the browser logged meanwhile (at every viewport, and while printing)
     rep.problems += _console_problems(d)
     rep.problems += _network_problems(d, base)
