@@ -232,8 +232,9 @@ def atlas(
         :func:`shimmylib.load_parameters` (the thesis baseline).
     client : None, "serial" or distributed.Client
         ``None`` starts a ``dask.distributed.LocalCluster`` with one
-        single-threaded worker process per core of this machine and closes it
-        at the end; a ``distributed.Client`` (e.g. ``Client("tcp://host:8786")``)
+        single-threaded worker process per CPU this process may use (or
+        ``$SHIMMYLIB_WORKERS``, :func:`shimmylib.processes.default_workers`) and
+        closes it at the end; a ``distributed.Client`` (e.g. ``Client("tcp://host:8786")``)
         runs the batches on its cluster; ``"serial"`` runs them one after the
         other in this process, through the same code (no dask needed).
     store : path, optional
@@ -381,11 +382,13 @@ def _run_distributed(todo, entries, spec, client, batch_size, take) -> None:
     """Submit the batches to a cluster (ours if ``client`` is None) and take them as they finish."""
     from distributed import Client, LocalCluster, as_completed
 
+    from ..processes import default_workers
+
     own = client is None
     cluster = None
     if own:
         cluster = LocalCluster(
-            n_workers=os.cpu_count() or 1,
+            n_workers=default_workers(),
             threads_per_worker=1,
             processes=True,
             dashboard_address=None,

@@ -11,7 +11,6 @@ sets up the grid of cases, times them and reports progress.
 from __future__ import annotations
 
 import multiprocessing
-import os
 import threading
 import time
 import warnings
@@ -24,6 +23,7 @@ import numpy as np
 
 from ..energy import ZeroEnergyBoundary, zero_energy_boundary
 from ..parameters import load_parameters
+from ..processes import default_workers
 from ..units import from_deg, from_kmh
 
 __all__ = ["EnergyPolarCase", "RADIAL_LIMIT", "RayEnergy", "energy_polar_cases", "ray_energy"]
@@ -129,8 +129,9 @@ def energy_polar_cases(
     params : mapping, optional
         SI parameters; default :func:`shimmylib.load_parameters`.
     workers : int, optional
-        Worker processes (the cases are independent); default: the number of
-        CPUs, at most 4. ``1`` computes in this process.
+        Worker processes (the cases are independent); default
+        :func:`shimmylib.processes.default_workers` (one per CPU, at most 4, or
+        ``$SHIMMYLIB_WORKERS``). ``1`` computes in this process.
     progress : callable, optional
         Called with one line of text after every boundary (e.g. ``print``).
     **options
@@ -155,9 +156,7 @@ def energy_polar_cases(
         for f in frequencies
         for A in amplitudes_deg
     ]
-    # the CPUs this process may use (a container may allow fewer than the host has)
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    n_workers = min(4, cpus or 1) if workers is None else int(workers)
+    n_workers = default_workers(cap=4) if workers is None else int(workers)
     if n_workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers!r}")
     done: dict[tuple, EnergyPolarCase] = {}
