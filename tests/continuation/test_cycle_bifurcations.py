@@ -116,6 +116,51 @@ def test_torus_curve_with_strong_resonances(ns_point):
     assert df.beta.min() > -1e-6
 
 
+def test_the_torus_curve_ends_at_the_1_1_resonance(ns_point):
+    """theta = pi - 2 pi sqrt(beta) reaches 0 at beta = 1/4: the pair meets at +1 (R1)."""
+    sys, _, ns = ns_point
+    tc = cont.torus_curve(sys, ns, ("mu", "beta"), {"mu": (-0.5, 0.5), "beta": (0.01, 0.3)})
+    (r1,) = tc.of_kind("R1")
+    assert abs(r1.params["beta"] - 0.25) < 1e-8 and abs(r1.params["mu"] - 0.25) < 1e-8
+    assert abs(r1.data["theta"]) < 1e-8
+    # the pair at +1: a double multiplier, each of the two found only to about the
+    # square root of the discretisation error, their sum and product far better
+    mult = np.sort_complex(np.asarray(r1.data["multipliers"]))
+    pair = mult[np.argsort(np.abs(mult - 1))[1:3]]  # the trivial one is closest
+    assert abs(pair.sum() - 2) < 1e-3 and abs(np.prod(pair) - 1) < 1e-6
+    assert np.max(np.abs(pair - 1)) < 0.05
+    assert "1:1 resonance (R1)" in tc.stop_reason
+    assert tc.points.beta.max() <= 0.25 + 1e-8
+    assert [s.kind for s in tc.special] == ["R3", "R4", "R1"]
+
+
+def test_double_ns_on_the_torus_curve():
+    """A decoupled z' = (beta - 0.07 + 0.3 i) z - |z|^2 z puts a second pair
+    exp(2 pi (beta - 0.07 +- 0.3 i)) through the unit circle on the torus curve
+    mu = beta at beta = 0.07 (double Neimark-Sacker)."""
+    base = torus_example()
+
+    def f(z, p):
+        a = p["beta"] - 0.07
+        r2 = z[4] ** 2 + z[5] ** 2
+        return np.concatenate([base.f(z[:4], p),
+                               [a * z[4] - 0.3 * z[5] - r2 * z[4],
+                                0.3 * z[4] + a * z[5] - r2 * z[5]]])  # fmt: skip
+
+    sys = cont.ODE(f, dict(base.params), states=[*base.states, "z1", "z2"])
+    ns = cont.cycles(sys, unit_cycle(6), "mu", (-0.3, 0.3), ntst=10).of_kind("NS")[0]
+    tc = cont.torus_curve(sys, ns, ("mu", "beta"), {"mu": (-0.5, 0.5), "beta": (0.01, 0.1)})
+    (nsns,) = tc.of_kind("NSNS")
+    assert abs(nsns.params["beta"] - 0.07) < 1e-8 and abs(nsns.params["mu"] - 0.07) < 1e-8
+    mult = np.asarray(nsns.data["multipliers"])
+    followed = np.exp(1j * (np.pi - TWO_PI * np.sqrt(0.07)))  # the pair of the curve
+    assert np.min(np.abs(mult - followed)) < 1e-6
+    assert np.min(np.abs(mult - np.exp(0.6j * np.pi))) < 1e-6  # the second pair
+    assert abs(nsns.data["theta"] - np.angle(followed)) < 1e-8
+    assert [s.kind for s in tc.special] == ["R3", "R4", "NSNS"]
+    assert tc.stop_reason.endswith("forward: reached the bound beta = 0.1")
+
+
 def test_near_resonance_crossing_reported_once():
     """beta = 1e-6: the pair crosses the unit circle 6e-3 rad from -1 (near 1:2)."""
     sys = torus_example().replace(beta=1e-6)
