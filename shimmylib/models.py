@@ -366,22 +366,64 @@ class _Numeric:
                    "unit_interval": "in [0, 1)"}[_MODEL_RULES.get(kind, KIND_RULES[kind][0])]
             )  # fmt: skip
 
-    def tyre(self, X: np.ndarray, P: np.ndarray, grad: bool, grad_p: bool = True):
-        """T = MF(S(X)) and, with grad, dT/dX and dT/dP (None unless grad_p)."""
+    def tyre(
+        self,
+        X: np.ndarray,
+        P: np.ndarray,
+        grad: bool,
+        grad_p: bool = True,
+        p_index: list | None = None,
+    ):
+        """T = MF(S(X)) and, with grad, dT/dX and dT/dP (None unless grad_p).
+
+        ``p_index``: dT/dP only in these columns. Where the Magic Formula reads none
+        of them (the trail, the speed: parameters that act through the slips), the
+        gradient in its coefficients is not formed at all (model m, 640 states, the
+        column of e: 2.1 -> 0.6 ms).
+        """
         mod = self._mod
         if not grad:
             S = mod.slips_val(X, P)[0]
             return mod.mf_val(S, P)[0]
         S, S_X, S_P = mod.slips_jac(X, P)
         ns = self.ns
-        if not grad_p:  # the gradient in the slips only (cheaper: no MF coefficients)
+        through_slips = p_index is not None and self.mf_reads.isdisjoint(p_index)
+        if not grad_p or through_slips:  # the gradient in the slips only: no MF coefficients
             T, G = mod.mf_grad_s(S, P)
-            return T, np.einsum("ij...,jk...->ik...", G[:, :ns], S_X), None
+            G_S = G[:, :ns]
+            T_X = np.einsum("ij...,jk...->ik...", G_S, S_X)
+            if not grad_p:
+                return T, T_X, None
+            return T, T_X, np.einsum("ij...,jk...->ik...", G_S, S_P[:, p_index])
         T, G = mod.mf_grad(S, P)
         G_S, G_P = G[:, :ns], G[:, ns:]
         T_X = np.einsum("ij...,jk...->ik...", G_S, S_X)
+        if p_index is not None:
+            G_P, S_P = G_P[:, p_index], S_P[:, p_index]
         T_P = G_P + np.einsum("ij...,jk...->ik...", G_S, S_P)
         return T, T_X, T_P
+
+    @functools.cached_property
+    def mf_reads(self) -> frozenset[int]:
+        """Indices of the parameter vector the Magic Formula reads (its generated code
+        takes each as ``name = P[i]``; every other column of dT/dP is zero)."""
+        fn = getattr(self._mod, "module", self._mod).mf_val  # the numpy code itself
+        seen = _Reads(np.ones(len(self.param_names)))  # the values do not matter
+        with np.errstate(all="ignore"):
+            fn(np.zeros((self.ns, 1)), seen)
+        return frozenset(seen.indices)
+
+
+class _Reads:
+    """A parameter vector that records which entries are read."""
+
+    def __init__(self, P: np.ndarray) -> None:
+        self._P = P
+        self.indices: set[int] = set()
+
+    def __getitem__(self, i: int) -> float:
+        self.indices.add(int(i))
+        return self._P[i]
 
 
 #: how many admitted parameter vectors a model remembers (see _Numeric.pvec)
@@ -595,7 +637,7 @@ class TrailingWheel(_GeneratedModel, ODE):
                 return out[1], (out[2] if need_p else None)
         num, mod = self._num, self._mod
         nq, nx = num.nq, X.shape[0]
-        T, T_X, T_P = num.tyre(X, P, grad=True, grad_p=need_p)
+        T, T_X, T_P = num.tyre(X, P, grad=True, grad_p=need_p, p_index=p_index)
         M, F, M_X, M_P, F_XT, F_P = mod.dyn_jac(np.concatenate([X, T]), P)
         batch = X.shape[1:]
         F_T = F_XT[:, nx:]
@@ -612,7 +654,7 @@ class TrailingWheel(_GeneratedModel, ODE):
         if not need_p:
             return J, None
         if p_index is not None:
-            F_P, T_P, M_P = F_P[:, p_index], T_P[:, p_index], M_P[:, p_index]
+            F_P, M_P = F_P[:, p_index], M_P[:, p_index]  # T_P has only these already
         F_Pt = F_P + np.einsum("ij...,jk...->ik...", F_T, T_P)
         M_P = M_P.reshape((nq, nq, -1) + batch)
         rP = F_Pt[:nq] - np.einsum("ijk...,j...->ik...", M_P, qdd)

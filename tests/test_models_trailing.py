@@ -98,13 +98,18 @@ def test_batched_evaluation_equals_one_at_a_time(system):
     for i in range(6):
         assert np.allclose(F[:, i], system.f(X[:, i]), rtol=1e-13, atol=1e-12)
         assert np.allclose(J[i], system.jac(X[:, i]), rtol=1e-13, atol=1e-12)
-    # a batch's parameter column takes its own route (one column before the chain rule)
+    # a batch's parameter column takes its own route (one column before the chain rule;
+    # without the Magic Formula's coefficient gradient for a parameter it does not read):
+    # every column against the single state's, which the composed code writes in full
     for name in ("e", "V", "k_psi", "F_z"):
+        assert np.any(system.jac_p_batch(X, system.params, name) != 0), name
+    for name in system.param_names:
         JP = system.jac_p_batch(X, system.params, name)
-        assert JP.shape == X.shape and np.any(JP != 0), name
+        assert JP.shape == X.shape, name
         for i in range(6):
             one = system.jac_p(X[:, i], None, name)
-            assert np.allclose(JP[:, i], one, rtol=1e-12, atol=1e-12 * np.max(np.abs(one))), name
+            tol = 1e-12 * max(np.max(np.abs(one)), 1e-300)
+            assert np.allclose(JP[:, i], one, rtol=1e-12, atol=tol), name
 
 
 def test_outputs_are_named_in_degrees_and_millimetres(system):
