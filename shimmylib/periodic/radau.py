@@ -216,12 +216,15 @@ class _Radau:
         """Newton correction ``dX`` (M, N, 3, n), or ``None`` rows where singular."""
         M, N, s, n, _ = G.shape
         sn = s * n
-        # E = I - h (A (x) I) blockdiag(G_l), rows (i, a), columns (l, b)
-        E = -h[:, None, None, None, None, None] * (
-            RADAU_A[None, None, :, None, :, None]
-            * G[:, :, None, :, :, :].transpose(0, 1, 2, 4, 3, 5)
-        )
-        E = E.reshape(M, N, sn, sn) + np.eye(sn)
+        # E = I - h (A (x) I) blockdiag(G_l), rows (i, a), columns (l, b): block by
+        # block, without the transposed six-index temporaries (a third of a step)
+        E = np.empty((M, N, s, n, s, n))
+        mh = -h[:, None, None, None]
+        for i in range(s):
+            for l in range(s):
+                E[:, :, i, :, l, :] = mh * (RADAU_A[i, l] * G[:, :, l])
+        E = E.reshape(M, N, sn, sn)
+        E[..., np.arange(sn), np.arange(sn)] += 1.0
         ones = np.broadcast_to(np.tile(np.eye(n), (s, 1)), (M, N, sn, n))
         rhs = np.concatenate([-R.reshape(M, N, sn, 1), ones], axis=-1)
         bad = np.zeros(M, dtype=bool)
