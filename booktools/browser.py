@@ -292,7 +292,7 @@ return out;
 # frame is laid out with the new size), and 100 ms of margin.
 _FRAMES = r"""
 const done = arguments[arguments.length - 1];
-requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(done, 0)));
+requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(done, 100)));
 """
 
 
@@ -305,7 +305,8 @@ def _full_screenshot(d, path: Path, width: int, mobile: bool = False) -> None:
     """The whole page at ``width``: the viewport is made as tall as the page for the shot.
 
     (``captureBeyondViewport`` instead drops the theme's sticky sidebar and shifts
-    the page.) The caller resets the viewport afterwards.
+    the page.) The viewport stays so: the phone-width check sets its own, and the
+    next page starts from the default.
     """
     height = d.execute_cdp_cmd("Page.getLayoutMetrics", {})["cssContentSize"]["height"]
     d.execute_cdp_cmd(

@@ -372,7 +372,7 @@ class _Numeric:
         P: np.ndarray,
         grad: bool,
         grad_p: bool = True,
-        p_index: list | None = None,
+        p_index: Sequence[int] | None = None,
     ):
         """T = MF(S(X)) and, with grad, dT/dX and dT/dP (None unless grad_p).
 

@@ -2,8 +2,9 @@
 
 A study that spreads independent cases over processes (the energy polar plots
 of chapter 6, an atlas on a local Dask cluster) takes by default one process
-per CPU this process may run on (its affinity, which a container may limit to
-fewer than the host has), at most a cap. ``$SHIMMYLIB_WORKERS``, when set,
+per CPU this process may run on (its affinity: a cpuset, as a container may
+set, can allow fewer CPUs than the host has; a CPU quota is not seen), at most
+a cap. ``$SHIMMYLIB_WORKERS``, when set,
 replaces that count: on a shared machine, or where several studies run at once,
 each can be given its share of the cores.
 """
@@ -18,7 +19,7 @@ ENV = "SHIMMYLIB_WORKERS"
 
 
 def available_cpus() -> int:
-    """The CPUs this process may run on (at least 1)."""
+    """The CPUs this process may run on (its affinity; at least 1)."""
     if hasattr(os, "sched_getaffinity"):
         return max(1, len(os.sched_getaffinity(0)))
     return max(1, os.cpu_count() or 1)
