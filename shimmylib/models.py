@@ -209,6 +209,7 @@ class _Numeric:
         if missing:
             raise ParameterError(f"parameters missing for model {mod.NAME}: {', '.join(missing)}")
         self._index = {n: i for i, n in enumerate(self.param_names)}
+        # the derived rim masses and inertia this model has: (names, expression, reason)
         self._rims = [
             (names, expr, why)
             for names, expr, why in _RIM_CHECKS
@@ -309,13 +310,9 @@ class _Numeric:
         for name in _POSITIVE:
             if name in ix:
                 ok &= P[ix[name]] > 0
-        for names, _, _ in self._rim_checks():
+        for names, _, _ in self._rims:
             ok &= P[ix[names[0]]] - sum(P[ix[n]] for n in names[1:]) > 0
         return ok
-
-    def _rim_checks(self):
-        """The derived rim masses and inertia this model has: (names, expression, reason)."""
-        return self._rims
 
     def validate(self, P: np.ndarray) -> None:
         ix = self._index
@@ -330,7 +327,7 @@ class _Numeric:
         for name, why in () if bounded else _POSITIVE.items():
             if name in ix and not P[ix[name]] > 0:
                 raise ParameterError(f"{name} = {P[ix[name]]:g}: {why}")
-        for names, expr, why in self._rim_checks():
+        for names, expr, why in self._rims:
             v = P[ix[names[0]]] - sum(P[ix[n]] for n in names[1:])
             if not v > 0:
                 raise ParameterError(f"{expr} = {v:g}: {why} must be positive")
@@ -620,7 +617,7 @@ class TrailingWheel(_GeneratedModel, ODE):
         X: np.ndarray,
         P: np.ndarray,
         need_p: bool = True,
-        p_index: list | None = None,
+        p_index: Sequence[int] | None = None,
         need_j: bool = True,
     ):
         """J and (with ``need_p``) df/dp: every parameter column, or those of ``p_index``.

@@ -133,7 +133,7 @@ def test_the_quick_parameter_check_admits_exactly_what_the_rules_admit(tyre):
             if name == "zeta_s":
                 ok = ok and 0 <= v < 1
             ok = ok and all(P[num._index[n]] > 0 for n in stiff)
-            for names, _, _ in num._rim_checks():  # derived rim masses and inertia
+            for names, _, _ in num._rims:  # derived rim masses and inertia
                 ix = [num._index[n] for n in names]
                 ok = ok and P[ix[0]] - sum(P[j] for j in ix[1:]) > 0
             try:

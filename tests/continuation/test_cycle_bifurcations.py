@@ -16,6 +16,22 @@ from shimmylib.continuation.examples import period_doubling_example, torus_examp
 TWO_PI = 2 * np.pi
 
 
+def with_decoupled_pair(base: cont.ODE, name: str, at: float, omega: float) -> cont.ODE:
+    """``base`` with a decoupled z' = (p[name] - at + i omega) z - |z|^2 z appended: at
+    rest (z = 0) a multiplier pair exp(2 pi (p[name] - at +- i omega)) on a cycle of
+    period 2 pi, through the unit circle at p[name] = at."""
+    n = len(base.states)
+
+    def f(x, p):
+        a = p[name] - at
+        z1, z2 = x[n], x[n + 1]
+        r2 = z1**2 + z2**2
+        return np.concatenate([base.f(x[:n], p), [a * z1 - omega * z2 - r2 * z1,
+                                                  omega * z1 + a * z2 - r2 * z2]])  # fmt: skip
+
+    return cont.ODE(f, dict(base.params), states=[*base.states, "z1", "z2"])
+
+
 @pytest.fixture(scope="module")
 def pd_point():
     sys = period_doubling_example().replace(nu=0.3)
@@ -138,16 +154,7 @@ def test_double_ns_on_the_torus_curve():
     """A decoupled z' = (beta - 0.07 + 0.3 i) z - |z|^2 z puts a second pair
     exp(2 pi (beta - 0.07 +- 0.3 i)) through the unit circle on the torus curve
     mu = beta at beta = 0.07 (double Neimark-Sacker)."""
-    base = torus_example()
-
-    def f(z, p):
-        a = p["beta"] - 0.07
-        r2 = z[4] ** 2 + z[5] ** 2
-        return np.concatenate([base.f(z[:4], p),
-                               [a * z[4] - 0.3 * z[5] - r2 * z[4],
-                                0.3 * z[4] + a * z[5] - r2 * z[5]]])  # fmt: skip
-
-    sys = cont.ODE(f, dict(base.params), states=[*base.states, "z1", "z2"])
+    sys = with_decoupled_pair(torus_example(), "beta", 0.07, 0.3)
     ns = cont.cycles(sys, unit_cycle(6), "mu", (-0.3, 0.3), ntst=10).of_kind("NS")[0]
     tc = cont.torus_curve(sys, ns, ("mu", "beta"), {"mu": (-0.5, 0.5), "beta": (0.01, 0.1)})
     (nsns,) = tc.of_kind("NSNS")
@@ -257,16 +264,7 @@ def test_fold_ns_on_the_torus_curve():
 def test_flip_ns_on_the_pd_curve():
     """A decoupled z' = (nu - 0.3 + 0.7 i) z - |z|^2 z puts a complex pair
     exp(2 pi (nu - 0.3 +- 0.7 i)) through the unit circle on the PD curve at nu = 0.3."""
-    base = period_doubling_example()
-
-    def f(x, p):
-        a = p["nu"] - 0.3
-        r2 = x[5] ** 2 + x[6] ** 2
-        return np.concatenate([base.f(x[:5], p),
-                               [a * x[5] - 0.7 * x[6] - r2 * x[5],
-                                0.7 * x[5] + a * x[6] - r2 * x[6]]])  # fmt: skip
-
-    sys = cont.ODE(f, dict(base.params), states=[*base.states, "z1", "z2"])
+    sys = with_decoupled_pair(period_doubling_example(), "nu", 0.3, 0.7)
     pd = cont.cycles(sys, unit_cycle(7), "mu", (-0.3, 0.3), ntst=10).of_kind("PD")[0]
     pc = cont.period_doubling_curve(sys, pd, ("mu", "nu"), {"mu": (-0.1, 0.5), "nu": (0.0, 0.45)})
     (pdns,) = pc.of_kind("PDNS")
